@@ -1,0 +1,16 @@
+//! The learning core: general value functions ("demons") learned online, in parallel, from one
+//! stream of sparse feature vectors.
+//!
+//! This module knows nothing of physics, rendering or serial ports. It sees a stream of named
+//! channel readings (plain `f64`s), encodes them into sparse features, and updates a
+//! [`DemonSet`] of demons, each a question (cumulant, termination, target policy) paired with a
+//! learner (SPEC §1–§4; thesis §2, §4).
+
+mod error;
+mod sparse;
+
+pub mod learners;
+
+pub use error::HordeError;
+pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
+pub use sparse::{SparseVec, SparseVecRef};
