@@ -82,7 +82,9 @@ impl SparseVec {
     pub fn push(&mut self, index: usize, value: f64) {
         debug_assert!(index < self.n, "index {index} out of range {}", self.n);
         debug_assert!(
-            self.indices.last().is_none_or(|&last| (last as usize) < index),
+            self.indices
+                .last()
+                .is_none_or(|&last| (last as usize) < index),
             "indices must increase"
         );
         self.indices.push(index as u32);
@@ -181,7 +183,10 @@ impl SparseVec {
 
     /// The weighted sum `Σ_k c_k · v_k` of sparse vectors of the same length (used for the
     /// expected next state-action features `x̄' = Σ_a π(a|S') x(S', a)`); zero weights are skipped.
-    pub fn weighted_sum<'a>(n: usize, terms: impl IntoIterator<Item = (f64, SparseVecRef<'a>)>) -> Self {
+    pub fn weighted_sum<'a>(
+        n: usize,
+        terms: impl IntoIterator<Item = (f64, SparseVecRef<'a>)>,
+    ) -> Self {
         let mut dense: Vec<(usize, f64)> = Vec::new();
         for (c, v) in terms {
             if c == 0.0 {

@@ -47,7 +47,8 @@ impl Learner for TrueOnlineTd {
         let decay = tr.gamma_t * self.lambda;
         let e_dot_x = tr.x_t.dot(&self.e);
         scale(&mut self.e, decay);
-        tr.x_t.add_scaled_to(1.0 - alpha * decay * e_dot_x, &mut self.e);
+        tr.x_t
+            .add_scaled_to(1.0 - alpha * decay * e_dot_x, &mut self.e);
         axpy(&mut self.w, alpha * (delta + v - self.v_old), &self.e);
         tr.x_t.add_scaled_to(-alpha * (v - self.v_old), &mut self.w);
         self.v_old = v_tp1;
