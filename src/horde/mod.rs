@@ -6,11 +6,20 @@
 //! [`DemonSet`] of demons, each a question (cumulant, termination, target policy) paired with a
 //! learner (SPEC §1–§4; thesis §2, §4).
 
+mod demon_set;
 mod error;
+mod expr;
+mod question;
 mod sparse;
 
 pub mod learners;
 
+pub use demon_set::{Demon, DemonSet, DemonStatus, Fault, Step};
 pub use error::HordeError;
+pub use expr::Expression;
 pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
+pub use question::{
+    Cumulant, DemonId, GibbsPolicy, Question, Signals, StateActionLayout, TargetPolicy,
+    Termination, softmax,
+};
 pub use sparse::{SparseVec, SparseVecRef};

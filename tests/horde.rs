@@ -1,0 +1,351 @@
+//! The Horde: many demons on one stream. Parallel updates are bit-identical to one-by-one
+//! updates and to the reference learners run alone; a diverging demon or a NaN reading is
+//! reported and frozen without touching the others.
+
+use horde_twin::horde::learners::{Gtd, Td};
+use horde_twin::horde::{
+    Cumulant, DemonId, DemonSet, DemonStatus, Expression, Fault, GibbsPolicy, Learner, LearnerKind,
+    LearnerParams, Question, SparseVec, StepSize, TargetPolicy, Termination, Transition,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const N: usize = 24;
+const ACTIONS: usize = 3;
+const CHANNELS: [&str; 3] = ["Light0", "IRDistance0", "MotorCurrent0"];
+
+struct Tick {
+    obs: Vec<f64>,
+    x: SparseVec,
+    action: usize,
+}
+
+fn stream(seed: u64, len: usize) -> Vec<Tick> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..len)
+        .map(|_| {
+            let obs: Vec<f64> = (0..CHANNELS.len())
+                .map(|_| rng.random_range(0.0..1.0))
+                .collect();
+            // A bias plus a few random active features.
+            let mut active = vec![0];
+            active.extend((1..N).filter(|_| rng.random_bool(0.2)));
+            Tick {
+                obs,
+                x: SparseVec::binary(N, active).unwrap(),
+                action: rng.random_range(0..ACTIONS),
+            }
+        })
+        .collect()
+}
+
+fn td_params(alpha: f64) -> LearnerParams {
+    LearnerParams::new(StepSize::PerActiveFeature(alpha), 0.9)
+}
+
+fn gtd_params() -> LearnerParams {
+    td_params(0.1).with_alpha_h(StepSize::PerActiveFeature(0.01))
+}
+
+/// A mixed Horde: on-policy TD(λ) nexting demons, off-policy GTD(λ) demons on constant and Gibbs
+/// policies, an event termination, an outcome cumulant, a compositional cumulant, GQ(λ) and a
+/// Greedy-GQ(λ) control demon with a prediction demon about its greedy policy.
+fn mixed_horde() -> DemonSet {
+    let mut set = DemonSet::new(N, ACTIONS);
+    let expr = |text: &str| Expression::over_channels(text, &CHANNELS).unwrap();
+    for (c, name) in CHANNELS.iter().enumerate() {
+        for gamma in [0.0, 0.8, 0.95] {
+            set.add(
+                format!("{name}/γ{gamma}"),
+                Question::on_policy(Cumulant::Channel(c), Termination::constant(gamma).unwrap()),
+                LearnerKind::Td,
+                &td_params(0.1),
+            )
+            .unwrap();
+        }
+    }
+    for a in 0..ACTIONS {
+        set.add(
+            format!("light under action {a}"),
+            Question {
+                cumulant: Cumulant::Channel(0),
+                termination: Termination::constant(0.8).unwrap(),
+                policy: TargetPolicy::Constant(a),
+            },
+            LearnerKind::Gtd,
+            &gtd_params(),
+        )
+        .unwrap();
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let pairs: Vec<(usize, f64)> = (0..N * ACTIONS)
+        .filter_map(|i| rng.random_bool(0.3).then_some(i))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .map(|i| (i, rng.random_range(-1.0..1.0)))
+        .collect();
+    let theta = SparseVec::from_pairs(N * ACTIONS, pairs).unwrap();
+    set.add(
+        "gibbs",
+        Question {
+            cumulant: Cumulant::Expression(expr("abs(Light0 * MotorCurrent0)")),
+            termination: Termination::constant(0.5).unwrap(),
+            policy: TargetPolicy::Gibbs(GibbsPolicy { theta }),
+        },
+        LearnerKind::Htd,
+        &gtd_params(),
+    )
+    .unwrap();
+    set.add(
+        "imminence",
+        Question::on_policy(
+            Cumulant::Outcome(Box::new(Cumulant::Constant(1.0))),
+            Termination::event(expr("IRDistance0 > 0.9"), 0.0, 0.8).unwrap(),
+        ),
+        LearnerKind::TrueOnlineTd,
+        &td_params(0.1),
+    )
+    .unwrap();
+    set.add(
+        "compositional",
+        Question::on_policy(
+            Cumulant::Prediction(DemonId(1)),
+            Termination::constant(0.5).unwrap(),
+        ),
+        LearnerKind::Td,
+        &td_params(0.1),
+    )
+    .unwrap();
+    set.add(
+        "gq forward",
+        Question {
+            cumulant: Cumulant::Constant(1.0),
+            termination: Termination::event(expr("Light0 > 0.7"), 0.0, 0.9).unwrap(),
+            policy: TargetPolicy::Constant(0),
+        },
+        LearnerKind::Gq,
+        &gtd_params(),
+    )
+    .unwrap();
+    let control = set
+        .add_control(
+            "seek light",
+            Cumulant::Channel(0),
+            Termination::constant(0.9).unwrap(),
+            &LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.5),
+        )
+        .unwrap();
+    set.add(
+        "current under the greedy policy",
+        Question {
+            cumulant: Cumulant::Channel(2),
+            termination: Termination::constant(0.8).unwrap(),
+            policy: TargetPolicy::Greedy(control),
+        },
+        LearnerKind::Gtd,
+        &gtd_params(),
+    )
+    .unwrap();
+    set
+}
+
+fn run(set: &mut DemonSet, ticks: &[Tick]) -> Vec<Vec<f64>> {
+    ticks
+        .windows(2)
+        .map(|w| {
+            set.step(&horde_twin::horde::Step {
+                x_t: &w[0].x,
+                x_tp1: &w[1].x,
+                obs_t: &w[0].obs,
+                obs_tp1: &w[1].obs,
+                a_t: w[0].action,
+                mu_t: 1.0 / ACTIONS as f64,
+            })
+            .unwrap();
+            set.predictions()
+        })
+        .collect()
+}
+
+#[test]
+fn parallel_horde_is_bit_identical_to_one_by_one() {
+    let ticks = stream(1, 3000);
+    let mut parallel = mixed_horde();
+    let mut serial = mixed_horde();
+    serial.set_parallel(false);
+    let p = run(&mut parallel, &ticks);
+    let s = run(&mut serial, &ticks);
+    for (t, (a, b)) in p.iter().zip(&s).enumerate() {
+        let (a, b): (Vec<u64>, Vec<u64>) = (
+            a.iter().map(|v| v.to_bits()).collect(),
+            b.iter().map(|v| v.to_bits()).collect(),
+        );
+        assert_eq!(a, b, "tick {t}");
+    }
+    assert_eq!(parallel.diverged().count(), 0);
+    // The demons learned something: predictions are not all still zero.
+    assert!(p.last().unwrap().iter().filter(|v| v.abs() > 1e-3).count() > 10);
+}
+
+#[test]
+fn horde_demons_equal_the_reference_learners_alone() {
+    let ticks = stream(2, 2000);
+    let mut set = mixed_horde();
+    run(&mut set, &ticks);
+    let p = td_params(0.1).check().unwrap();
+    let mut td = Td::new(N, &p);
+    let mut gtd = Gtd::new(N, &gtd_params().check().unwrap());
+    for w in ticks.windows(2) {
+        td.update(&Transition {
+            x_t: &w[0].x,
+            x_tp1: &w[1].x,
+            rho_t: 1.0,
+            z_tp1: w[1].obs[1],
+            gamma_t: 0.8,
+            gamma_tp1: 0.8,
+        });
+        let rho_t = if w[0].action == 2 {
+            ACTIONS as f64
+        } else {
+            0.0
+        };
+        gtd.update(&Transition {
+            x_t: &w[0].x,
+            x_tp1: &w[1].x,
+            rho_t,
+            z_tp1: w[1].obs[0],
+            gamma_t: 0.8,
+            gamma_tp1: 0.8,
+        });
+    }
+    let td_demon = set.by_name("IRDistance0/γ0.8").unwrap();
+    assert_eq!(td_demon.learner().weights(), td.weights());
+    assert_eq!(td_demon.prediction(), td.predict(&ticks.last().unwrap().x));
+    let gtd_demon = set.by_name("light under action 2").unwrap();
+    assert_eq!(gtd_demon.learner().weights(), gtd.weights());
+}
+
+#[test]
+fn a_diverging_demon_is_frozen_and_the_others_go_on() {
+    let ticks = stream(3, 400);
+    let mut set = DemonSet::new(N, ACTIONS);
+    let question =
+        || Question::on_policy(Cumulant::Channel(0), Termination::constant(0.99).unwrap());
+    let steady = set
+        .add("steady", question(), LearnerKind::Td, &td_params(0.1))
+        .unwrap();
+    // α far above 2/‖x‖ makes TD(λ) blow up exponentially.
+    let wild = set
+        .add(
+            "wild",
+            question(),
+            LearnerKind::Td,
+            &LearnerParams::new(StepSize::Constant(50.0), 0.9),
+        )
+        .unwrap();
+    run(&mut set, &ticks);
+    let DemonStatus::Diverged { tick, fault } = set.demon(wild).status().clone() else {
+        panic!("the wild demon should have diverged");
+    };
+    assert_eq!(fault, Fault::NonFiniteWeights);
+    assert!(tick > 1 && tick < 399, "diverged at tick {tick}");
+    assert!(set.demon(wild).prediction().is_nan());
+    assert_eq!(
+        set.diverged().map(|(id, _)| id).collect::<Vec<_>>(),
+        vec![wild]
+    );
+    // The steady demon is exactly what it would be alone.
+    let mut alone = DemonSet::new(N, ACTIONS);
+    alone
+        .add("steady", question(), LearnerKind::Td, &td_params(0.1))
+        .unwrap();
+    run(&mut alone, &ticks);
+    assert_eq!(
+        set.demon(steady).learner().weights(),
+        alone.demon(DemonId(0)).learner().weights()
+    );
+}
+
+#[test]
+fn a_nan_reading_faults_only_the_demons_that_read_it() {
+    let mut ticks = stream(4, 200);
+    ticks[100].obs[1] = f64::NAN;
+    let mut set = DemonSet::new(N, ACTIONS);
+    let light = set
+        .add(
+            "light",
+            Question::on_policy(Cumulant::Channel(0), Termination::constant(0.8).unwrap()),
+            LearnerKind::Td,
+            &td_params(0.1),
+        )
+        .unwrap();
+    let ir = set
+        .add(
+            "ir",
+            Question::on_policy(Cumulant::Channel(1), Termination::constant(0.8).unwrap()),
+            LearnerKind::Td,
+            &td_params(0.1),
+        )
+        .unwrap();
+    run(&mut set, &ticks);
+    assert_eq!(set.demon(light).status(), &DemonStatus::Learning);
+    match set.demon(ir).status() {
+        DemonStatus::Diverged {
+            tick: 100,
+            fault:
+                Fault::NonFiniteSignal {
+                    what: "cumulant",
+                    value,
+                },
+        } => assert!(value.is_nan()),
+        other => panic!("unexpected status {other:?}"),
+    }
+    // Its weights were not poisoned: they stayed finite, frozen at the tick before.
+    assert!(
+        set.demon(ir)
+            .learner()
+            .weights()
+            .iter()
+            .all(|w| w.is_finite())
+    );
+}
+
+#[test]
+fn demons_are_addressable_and_questions_are_checked() {
+    let set = mixed_horde();
+    let id = set.id("gibbs").unwrap();
+    assert_eq!(set.demon(id).name(), "gibbs");
+    assert!(set.by_name("nobody").is_err());
+    let mut set = DemonSet::new(N, ACTIONS);
+    let q = || Question::on_policy(Cumulant::Channel(0), Termination::constant(0.5).unwrap());
+    set.add("a", q(), LearnerKind::Td, &td_params(0.1)).unwrap();
+    assert!(
+        set.add("a", q(), LearnerKind::Td, &td_params(0.1)).is_err(),
+        "duplicate name"
+    );
+    assert!(
+        set.add("b", q(), LearnerKind::Gq, &td_params(0.1)).is_err(),
+        "GQ on-policy"
+    );
+    let bad_alpha = set
+        .add("c", q(), LearnerKind::Td, &td_params(-1.0))
+        .unwrap_err();
+    assert!(bad_alpha.to_string().contains("-1"), "{bad_alpha}");
+    let bad_action = Question {
+        policy: TargetPolicy::Constant(7),
+        ..q()
+    };
+    assert!(
+        set.add("d", bad_action, LearnerKind::Gtd, &gtd_params())
+            .is_err()
+    );
+    assert!(Termination::constant(1.5).is_err());
+    let greedy_in_td = Question {
+        policy: TargetPolicy::Greedy(DemonId(0)),
+        ..q()
+    };
+    assert!(
+        set.add("e", greedy_in_td, LearnerKind::Gtd, &gtd_params())
+            .is_err()
+    );
+}
