@@ -9,6 +9,7 @@
 mod error;
 mod sparse;
 
+pub mod features;
 pub mod learners;
 
 pub use error::HordeError;
