@@ -12,6 +12,7 @@ mod expr;
 mod question;
 mod sparse;
 
+pub mod features;
 pub mod learners;
 
 pub use demon_set::{Demon, DemonSet, DemonStatus, Fault, Step};
