@@ -78,12 +78,12 @@ fn mixed_horde() -> DemonSet {
         .unwrap();
     }
     let mut rng = ChaCha8Rng::seed_from_u64(99);
-    let pairs: Vec<(usize, f64)> = (0..N * ACTIONS)
-        .filter_map(|i| rng.random_bool(0.3).then_some(i))
-        .collect::<Vec<_>>()
-        .into_iter()
-        .map(|i| (i, rng.random_range(-1.0..1.0)))
-        .collect();
+    let mut pairs = Vec::new();
+    for i in 0..N * ACTIONS {
+        if rng.random_bool(0.3) {
+            pairs.push((i, rng.random_range(-1.0..1.0)));
+        }
+    }
     let theta = SparseVec::from_pairs(N * ACTIONS, pairs).unwrap();
     set.add(
         "gibbs",

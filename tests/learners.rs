@@ -71,6 +71,9 @@ fn hand_trajectory() -> Vec<Step> {
     ]
 }
 
+/// Builds a learner from checked parameters.
+type MakeLearner = fn(&CheckedParams) -> Box<dyn Learner>;
+
 fn run(learner: &mut dyn Learner, steps: &[Step]) -> Vec<f64> {
     steps
         .iter()
@@ -325,7 +328,7 @@ fn off_policy_learners_use_rho() {
     let mut without_rho = with_rho.clone();
     without_rho.iter_mut().for_each(|s| s.rho_t = 1.0);
     let p = params(0.05, 0.05, 0.5);
-    let learners: Vec<fn(&CheckedParams) -> Box<dyn Learner>> = vec![
+    let learners: Vec<MakeLearner> = vec![
         |p| Box::new(OffPolicyTd::new(8, p)),
         |p| Box::new(Gtd::new(8, p)),
         |p| Box::new(Gtd2::new(8, p)),
@@ -358,10 +361,9 @@ fn on_policy_learners_ignore_rho() {
     let mut without_rho = with_rho.clone();
     without_rho.iter_mut().for_each(|s| s.rho_t = 1.0);
     let p = params(0.05, 0.0, 0.5);
-    for make in [
-        (|p| Box::new(Td::new(8, p))) as fn(&CheckedParams) -> Box<dyn Learner>,
-        |p| Box::new(TrueOnlineTd::new(8, p)),
-    ] {
+    for make in [(|p| Box::new(Td::new(8, p))) as MakeLearner, |p| {
+        Box::new(TrueOnlineTd::new(8, p))
+    }] {
         let (mut a, mut b) = (make(&p), make(&p));
         run(a.as_mut(), &with_rho);
         run(b.as_mut(), &without_rho);

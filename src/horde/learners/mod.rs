@@ -274,6 +274,23 @@ impl LearnerKind {
     }
 }
 
+impl LearnerKind {
+    /// The learner's name as the papers write it.
+    pub fn paper_name(self) -> &'static str {
+        match self {
+            LearnerKind::Td => "TD(λ), accumulating traces",
+            LearnerKind::TrueOnlineTd => "true online TD(λ)",
+            LearnerKind::Gtd => "GTD(λ) (TDC at λ = 0)",
+            LearnerKind::Gtd2 => "GTD2",
+            LearnerKind::Gq => "GQ(λ)",
+            LearnerKind::GreedyGq => "Greedy-GQ(λ)",
+            LearnerKind::Htd => "HTD(λ)",
+            LearnerKind::OffPolicyTd => "off-policy TD(λ), importance sampled (baseline)",
+            LearnerKind::Lstd => "LSTD(λ), Sherman–Morrison (baseline)",
+        }
+    }
+}
+
 impl std::fmt::Display for LearnerKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
