@@ -9,8 +9,12 @@
 mod error;
 mod sparse;
 
+pub mod eval;
 pub mod learners;
+pub mod mdp;
+pub mod measures;
 
 pub use error::HordeError;
 pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
+pub use measures::{RupeeScalar, RupeeVec, Ude, UnbiasedEma};
 pub use sparse::{SparseVec, SparseVecRef};
