@@ -12,13 +12,17 @@ mod expr;
 mod question;
 mod sparse;
 
+pub mod eval;
 pub mod features;
 pub mod learners;
+pub mod mdp;
+pub mod measures;
 
 pub use demon_set::{Demon, DemonSet, DemonStatus, Fault, Step};
 pub use error::HordeError;
 pub use expr::Expression;
 pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
+pub use measures::{RupeeScalar, RupeeVec, Ude, UnbiasedEma};
 pub use question::{
     Cumulant, DemonId, GibbsPolicy, Question, Signals, StateActionLayout, TargetPolicy,
     Termination, softmax,
