@@ -13,6 +13,7 @@ mod question;
 mod sparse;
 
 pub mod eval;
+pub mod fast;
 pub mod features;
 pub mod learners;
 pub mod mdp;

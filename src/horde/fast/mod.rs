@@ -1,0 +1,65 @@
+//! The fast Horde: TD(λ) demons grouped by what they can share, with weights stored
+//! feature-major in `f32`, and exact accumulating traces whose cost per tick is proportional to
+//! the number of *active* features, not to `n`.
+//!
+//! # Sharing one trace
+//!
+//! On-policy TD(λ) demons that see the same features and have the same termination `γ(·)` and
+//! trace decay `λ` have the same eligibility trace `e` — only their cumulants (and step sizes)
+//! differ. A [`FastHorde`] therefore keeps one trace per *group* and, per demon `i`, only its
+//! weights `w_i`. A tick is then a handful of long loops over the demons of a group.
+//!
+//! # Lazy weights (the derivation)
+//!
+//! Reference TD(λ), per demon `i`, with `e_t = γ_t λ e_{t−1} + x_t`:
+//! ```text
+//! δ_i = Z_i' + γ' w_iᵀx_{t+1} − w_iᵀx_t,      w_i ← w_i + α_i δ_i e_t.
+//! ```
+//! Every weight whose trace is non-zero changes every tick, so a literal update costs O(n). Write
+//! the trace as a scale times a vector, `e_t = c_t ê` (`c` a scalar), and every weight as
+//! ```text
+//! w_{i,j} = U_{i,j} + ê_j · D_i                                              (1)
+//! ```
+//! with `U` stored per weight and `D_i` one scalar per demon. Then:
+//!
+//! * **Weight update.** `w_i ← w_i + α_i δ_i c ê` is `D_i ← D_i + α_i δ_i c`: O(1) per demon.
+//! * **Trace decay.** `e ← γλ e` is `c ← γλ c`: O(1) for the whole group.
+//! * **Adding `x`.** `e ← e + x` changes `ê_j` by `Δ_j = x_j / c` for the active `j` only. To keep
+//!   (1) true for every demon we compensate, `U_{i,j} ← U_{i,j} − Δ_j D_i`, which costs one
+//!   multiply-add per active feature per demon.
+//! * **Predictions.** `w_iᵀx = Σ_{j active} x_j (U_{i,j} + ê_j D_i)`: active features only.
+//!
+//! So a tick touches only the rows `j` of the active features: it reads them to predict
+//! `w_iᵀx_{t+1}`, and updates the same rows when `x_{t+1}` joins the trace. Within a block of
+//! demons both passes run back to back, so the second pass finds the rows in cache; it also
+//! recomputes `w_iᵀx_{t+1}` with the new weights *exactly*, for the next tick's `δ`, so nothing
+//! is carried forward that could drift.
+//!
+//! **Renormalisation ("fold").** `c` shrinks geometrically, and `ê = e/c` grows, so (1) would
+//! end up as a difference of large numbers. Whenever `c` falls below [`C_MIN`] (and at least
+//! every [`MAX_TICKS_BETWEEN_FOLDS`] ticks), every weight in the support of the trace is made
+//! explicit, `U_{i,j} ← U_{i,j} + ê_j D_i`, then `D_i ← 0`, `ê ← c ê`, `c ← 1`. This is an exact
+//! resynchronisation of (1); it costs O(support × demons) but happens at most once every
+//! `log C_MIN / log γλ` ticks, so it adds a bounded fraction to the per-tick cost.
+//!
+//! **State-dependent γ and resets.** The decay at each tick is `γ_t λ` with `γ_t` the group's
+//! termination at the new observation. `γ_t λ = 0` (an event termination, or γ = 0 demons) is a
+//! fold followed by `ê ← 0` over the old support: the trace restarts from `x_t` exactly, with no
+//! division by zero.
+//!
+//! # Why `f32` for `U` is enough
+//!
+//! `U` holds the bulk of the state (`n × demons` numbers: 2.2 GB for 90 000 nexting demons in
+//! `f32`, 4.4 GB in `f64`) and the bandwidth of a tick is the bytes of the active rows, so `f32`
+//! halves both. All arithmetic is done in `f64`; `U` is rounded to `f32` only when a row is
+//! written (when its feature becomes active, and at folds), not at every tick as a dense update
+//! would, so the rounding error is that of the stored weights themselves: a relative error of
+//! about `2⁻²⁴ ≈ 6·10⁻⁸` per write. Because `c ≥ C_MIN = 10⁻³`, the terms of (1) are at most
+//! about `1/C_MIN` times the weight changes they carry, which bounds the cancellation error to
+//! about `10⁻⁴` of a step's change. `tests/fast_horde.rs` measures the agreement with the `f64`
+//! reference learners on thousands of ticks and states the tolerance. `ê`, `c` and `D` stay in
+//! `f64` (they are `n` and `demons` numbers, not `n × demons`).
+
+mod td;
+
+pub use td::{BLOCK, C_MIN, FastHorde, MAX_TICKS_BETWEEN_FOLDS};

@@ -1,0 +1,528 @@
+//! The TD(λ) groups of the fast Horde (see the module doc of [`super`] for the derivation).
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use crate::horde::{
+    Cumulant, DemonId, DemonStatus, Fault, HordeError, LearnerKind, LearnerParams, Question,
+    Signals, SparseVec, Step, StepSize, TargetPolicy, Termination,
+};
+
+/// Demons per block: a block's `U` is `n × BLOCK` numbers, row `j` holding the weights of
+/// feature `j` for the block's demons, contiguous (256 bytes: four cache lines, SIMD-friendly).
+pub const BLOCK: usize = 64;
+
+/// The smallest trace scale `c` before the trace is renormalised (folded).
+pub const C_MIN: f64 = 1e-3;
+
+/// A fold happens at least this often, even when `γλ` is close to 1.
+pub const MAX_TICKS_BETWEEN_FOLDS: u64 = 1000;
+
+/// One demon's place in the fast Horde.
+#[derive(Clone, Debug)]
+struct Slot {
+    name: String,
+    group: usize,
+    column: usize,
+}
+
+/// Up to [`BLOCK`] demons of one group.
+#[derive(Clone, Debug)]
+struct Block {
+    /// `U`, feature-major: `u[j * BLOCK + i]`.
+    u: Vec<f32>,
+    /// `D_i`.
+    d: [f64; BLOCK],
+    /// `w_iᵀx_t` for the next tick's δ.
+    v: [f64; BLOCK],
+    /// Base step size `α_i` (or `α₀` when normalised by `‖x_t‖₁`).
+    alpha: [f64; BLOCK],
+    normalised: [bool; BLOCK],
+    cumulants: Vec<Cumulant>,
+    status: Vec<DemonStatus>,
+    delta: [f64; BLOCK],
+}
+
+/// What every block of a group needs for one tick.
+struct Shared<'a> {
+    x_tp1: &'a SparseVec,
+    e_hat: &'a [f64],
+    c: f64,
+    gamma_tp1: f64,
+    norm_x_t: f64,
+    fold: Option<&'a [u32]>,
+    /// Per active feature of `x_tp1`: the change `Δ_j` of `ê_j`, and its new value.
+    delta_e_hat: &'a [f64],
+    e_hat_new: &'a [f64],
+    signals_tp1: Signals<'a>,
+    tick: u64,
+}
+
+impl Block {
+    fn new(n: usize) -> Self {
+        Self {
+            u: vec![0.0; n * BLOCK],
+            d: [0.0; BLOCK],
+            v: [0.0; BLOCK],
+            alpha: [0.0; BLOCK],
+            normalised: [false; BLOCK],
+            cumulants: Vec::with_capacity(BLOCK),
+            status: Vec::with_capacity(BLOCK),
+            delta: [0.0; BLOCK],
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.cumulants.len()
+    }
+
+    fn tick(&mut self, s: &Shared<'_>) {
+        let len = self.len();
+        // Pass 1: w_tᵀx_{t+1}.
+        let mut v_tp1 = [0.0f64; BLOCK];
+        for (j, x_j) in s.x_tp1.iter() {
+            let row = &self.u[j * BLOCK..(j + 1) * BLOCK];
+            let e_hat_j = s.e_hat[j];
+            for i in 0..BLOCK {
+                v_tp1[i] += x_j * (f64::from(row[i]) + e_hat_j * self.d[i]);
+            }
+        }
+        // δ_i and D_i ← D_i + α_i δ_i c.
+        for i in 0..len {
+            if self.status[i] != DemonStatus::Learning {
+                continue;
+            }
+            let z_tp1 = self.cumulants[i].value(&s.signals_tp1, s.gamma_tp1);
+            if !z_tp1.is_finite() {
+                self.status[i] = DemonStatus::Diverged {
+                    tick: s.tick,
+                    fault: Fault::NonFiniteSignal {
+                        what: "cumulant",
+                        value: z_tp1,
+                    },
+                };
+                continue;
+            }
+            let delta = z_tp1 + s.gamma_tp1 * v_tp1[i] - self.v[i];
+            let alpha = if self.normalised[i] && s.norm_x_t > 0.0 {
+                self.alpha[i] / s.norm_x_t
+            } else {
+                self.alpha[i]
+            };
+            self.delta[i] = delta;
+            self.d[i] += alpha * delta * s.c;
+        }
+        // Fold: make every weight in the trace's support explicit.
+        if let Some(support) = s.fold {
+            for &j in support {
+                let j = j as usize;
+                let row = &mut self.u[j * BLOCK..(j + 1) * BLOCK];
+                let e_hat_j = s.e_hat[j];
+                for i in 0..BLOCK {
+                    row[i] = (f64::from(row[i]) + e_hat_j * self.d[i]) as f32;
+                }
+            }
+            self.d = [0.0; BLOCK];
+        }
+        // Pass 2: x_{t+1} joins the trace (U ← U − Δ D), and w_{t+1}ᵀx_{t+1} exactly.
+        let mut v = [0.0f64; BLOCK];
+        for (k, (j, x_j)) in s.x_tp1.iter().enumerate() {
+            let row = &mut self.u[j * BLOCK..(j + 1) * BLOCK];
+            let (delta_j, e_hat_new) = (s.delta_e_hat[k], s.e_hat_new[k]);
+            for i in 0..BLOCK {
+                let u = (f64::from(row[i]) - delta_j * self.d[i]) as f32;
+                row[i] = u;
+                v[i] += x_j * (f64::from(u) + e_hat_new * self.d[i]);
+            }
+        }
+        self.v = v;
+        for i in 0..len {
+            if self.status[i] == DemonStatus::Learning
+                && !(self.v[i].is_finite() && self.delta[i].is_finite() && self.d[i].is_finite())
+            {
+                self.status[i] = DemonStatus::Diverged {
+                    tick: s.tick,
+                    fault: Fault::NonFiniteWeights,
+                };
+            }
+        }
+    }
+}
+
+/// Demons sharing one trace: same termination and λ, on-policy TD(λ).
+#[derive(Clone, Debug)]
+struct Group {
+    termination: Termination,
+    lambda: f64,
+    blocks: Vec<Block>,
+    /// The trace is `c · ê`.
+    e_hat: Vec<f64>,
+    c: f64,
+    /// Features with `ê_j ≠ 0`, and a membership mask.
+    support: Vec<u32>,
+    in_support: Vec<bool>,
+    ticks_since_fold: u64,
+    started: bool,
+}
+
+impl Group {
+    fn new(n: usize, termination: Termination, lambda: f64) -> Self {
+        Self {
+            termination,
+            lambda,
+            blocks: Vec::new(),
+            e_hat: vec![0.0; n],
+            c: 1.0,
+            support: Vec::new(),
+            in_support: vec![false; n],
+            ticks_since_fold: 0,
+            started: false,
+        }
+    }
+
+    fn add_to_support(&mut self, x: &SparseVec) {
+        for &j in x.indices() {
+            if !self.in_support[j as usize] {
+                self.in_support[j as usize] = true;
+                self.support.push(j);
+            }
+        }
+    }
+
+    /// `e_0 = x_0`, with all weights still zero.
+    fn start(&mut self, x_t: &SparseVec) {
+        for (j, x_j) in x_t.iter() {
+            self.e_hat[j] = x_j;
+        }
+        self.add_to_support(x_t);
+        self.c = 1.0;
+        self.started = true;
+    }
+
+    fn tick(&mut self, step: &Step<'_>, signals_tp1: &Signals<'_>, tick: u64, parallel: bool) {
+        if !self.started {
+            self.start(step.x_t);
+        }
+        let gamma_tp1 = self.termination.gamma(signals_tp1);
+        // The decay of the next trace, e_{t+1} = γ_{t+1} λ e_t + x_{t+1}.
+        let decay = gamma_tp1 * self.lambda;
+        let c_new = self.c * decay;
+        self.ticks_since_fold += 1;
+        let fold =
+            decay == 0.0 || c_new < C_MIN || self.ticks_since_fold >= MAX_TICKS_BETWEEN_FOLDS;
+        let mut delta_e_hat = Vec::with_capacity(step.x_tp1.nnz());
+        let mut e_hat_new = Vec::with_capacity(step.x_tp1.nnz());
+        for (j, x_j) in step.x_tp1.iter() {
+            if fold {
+                // After the fold D = 0 (so Δ does not matter) and c = 1.
+                delta_e_hat.push(0.0);
+                e_hat_new.push(self.e_hat[j] * c_new + x_j);
+            } else {
+                let delta = x_j / c_new;
+                delta_e_hat.push(delta);
+                e_hat_new.push(self.e_hat[j] + delta);
+            }
+        }
+        {
+            let shared = Shared {
+                x_tp1: step.x_tp1,
+                e_hat: &self.e_hat,
+                c: self.c,
+                gamma_tp1,
+                norm_x_t: step.x_t.l1_norm(),
+                fold: fold.then_some(self.support.as_slice()),
+                delta_e_hat: &delta_e_hat,
+                e_hat_new: &e_hat_new,
+                signals_tp1: *signals_tp1,
+                tick,
+            };
+            if parallel {
+                self.blocks.par_iter_mut().for_each(|b| b.tick(&shared));
+            } else {
+                self.blocks.iter_mut().for_each(|b| b.tick(&shared));
+            }
+        }
+        if fold {
+            if decay == 0.0 {
+                for &j in &self.support {
+                    self.e_hat[j as usize] = 0.0;
+                    self.in_support[j as usize] = false;
+                }
+                self.support.clear();
+            } else {
+                for &j in &self.support {
+                    self.e_hat[j as usize] *= c_new;
+                }
+            }
+            self.c = 1.0;
+            self.ticks_since_fold = 0;
+        } else {
+            self.c = c_new;
+        }
+        for (k, &j) in step.x_tp1.indices().iter().enumerate() {
+            self.e_hat[j as usize] = e_hat_new[k];
+        }
+        self.add_to_support(step.x_tp1);
+    }
+
+    fn weights(&self, column: usize) -> Vec<f64> {
+        let block = &self.blocks[column / BLOCK];
+        let i = column % BLOCK;
+        (0..self.e_hat.len())
+            .map(|j| f64::from(block.u[j * BLOCK + i]) + self.e_hat[j] * block.d[i])
+            .collect()
+    }
+}
+
+/// A Horde of on-policy TD(λ) demons on the fast path: one trace per group of demons with the
+/// same termination and λ, lazy `f32` weights, cost per tick proportional to the active features.
+///
+/// Its interface follows [`DemonSet`](crate::horde::DemonSet); it accepts only the demons it can
+/// make fast (on-policy TD(λ)), and expects a contiguous stream: each step's `x_t` is the
+/// previous step's `x_tp1`.
+#[derive(Clone, Debug)]
+pub struct FastHorde {
+    n_state: usize,
+    n_actions: usize,
+    groups: Vec<Group>,
+    slots: Vec<Slot>,
+    by_name: HashMap<String, DemonId>,
+    last_x_tp1: Option<SparseVec>,
+    tick: u64,
+    parallel: bool,
+}
+
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<FastHorde>();
+};
+
+impl FastHorde {
+    /// An empty fast Horde over `n_state` features and `n_actions` actions.
+    pub fn new(n_state: usize, n_actions: usize) -> Self {
+        Self {
+            n_state,
+            n_actions: n_actions.max(1),
+            groups: Vec::new(),
+            slots: Vec::new(),
+            by_name: HashMap::new(),
+            last_x_tp1: None,
+            tick: 0,
+            parallel: true,
+        }
+    }
+
+    /// Updates blocks one by one instead of in parallel (the same results, bit for bit).
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
+    }
+
+    /// True when the fast path can learn this demon.
+    pub fn supports(question: &Question, kind: LearnerKind) -> bool {
+        kind == LearnerKind::Td
+            && question.policy == TargetPolicy::Behaviour
+            && question.cumulant.referenced_demons().is_empty()
+    }
+
+    /// Adds an on-policy TD(λ) demon.
+    pub fn add(
+        &mut self,
+        name: impl Into<String>,
+        question: Question,
+        kind: LearnerKind,
+        params: &LearnerParams,
+    ) -> Result<DemonId, HordeError> {
+        let name = name.into();
+        let invalid = |message: &str| HordeError::InvalidDemon {
+            name: name.clone(),
+            message: message.to_owned(),
+        };
+        if self.by_name.contains_key(&name) {
+            return Err(invalid("a demon of this name already exists"));
+        }
+        if !Self::supports(&question, kind) {
+            return Err(invalid(
+                "the fast path learns on-policy TD(λ) demons whose cumulants read no other demon",
+            ));
+        }
+        if self.tick > 0 {
+            return Err(invalid("demons must be added before the first step"));
+        }
+        let checked = params.check()?;
+        let lambda = checked.lambda();
+        let group = match self
+            .groups
+            .iter()
+            .position(|g| g.termination == question.termination && g.lambda == lambda)
+        {
+            Some(g) => g,
+            None => {
+                self.groups.push(Group::new(
+                    self.n_state,
+                    question.termination.clone(),
+                    lambda,
+                ));
+                self.groups.len() - 1
+            }
+        };
+        let g = &mut self.groups[group];
+        if g.blocks.last().is_none_or(|b| b.len() == BLOCK) {
+            g.blocks.push(Block::new(self.n_state));
+        }
+        let block_index = g.blocks.len() - 1;
+        let block = g.blocks.last_mut().expect("pushed above");
+        let i = block.len();
+        let (alpha, normalised) = match checked.alpha() {
+            StepSize::Constant(a) => (a, false),
+            StepSize::PerActiveFeature(a) => (a, true),
+        };
+        block.alpha[i] = alpha;
+        block.normalised[i] = normalised;
+        block.cumulants.push(question.cumulant);
+        block.status.push(DemonStatus::Learning);
+        let id = DemonId(self.slots.len());
+        self.slots.push(Slot {
+            name: name.clone(),
+            group,
+            column: block_index * BLOCK + i,
+        });
+        self.by_name.insert(name, id);
+        Ok(id)
+    }
+
+    /// Learns from one tick of the stream.
+    pub fn step(&mut self, step: &Step<'_>) -> Result<(), HordeError> {
+        if step.x_t.len() != self.n_state || step.x_tp1.len() != self.n_state {
+            return Err(HordeError::DimensionMismatch(format!(
+                "feature vectors of length {} and {}, the fast Horde expects {}",
+                step.x_t.len(),
+                step.x_tp1.len(),
+                self.n_state
+            )));
+        }
+        if step.a_t >= self.n_actions {
+            return Err(HordeError::InvalidAction {
+                action: step.a_t,
+                n_actions: self.n_actions,
+            });
+        }
+        if let Some(last) = &self.last_x_tp1
+            && last != step.x_t
+        {
+            return Err(HordeError::DimensionMismatch(
+                "the fast Horde needs a contiguous stream: x_t must be the previous x_tp1".into(),
+            ));
+        }
+        self.tick += 1;
+        let signals_tp1 = Signals {
+            channels: step.obs_tp1,
+            features: step.x_tp1,
+            predictions: &[],
+        };
+        let (tick, parallel) = (self.tick, self.parallel);
+        if parallel {
+            self.groups
+                .par_iter_mut()
+                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
+        } else {
+            self.groups
+                .iter_mut()
+                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
+        }
+        match &mut self.last_x_tp1 {
+            Some(last) => last.clone_from(step.x_tp1),
+            None => self.last_x_tp1 = Some(step.x_tp1.clone()),
+        }
+        Ok(())
+    }
+
+    /// Number of demons.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// True when there are no demons.
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Number of trace groups.
+    pub fn groups(&self) -> usize {
+        self.groups.len()
+    }
+
+    /// A demon's id by name.
+    pub fn id(&self, name: &str) -> Option<DemonId> {
+        self.by_name.get(name).copied()
+    }
+
+    /// A demon's name.
+    pub fn name(&self, id: DemonId) -> &str {
+        &self.slots[id.0].name
+    }
+
+    fn block(&self, id: DemonId) -> (&Block, usize) {
+        let slot = &self.slots[id.0];
+        (
+            &self.groups[slot.group].blocks[slot.column / BLOCK],
+            slot.column % BLOCK,
+        )
+    }
+
+    /// A demon's prediction at the latest observation (NaN once diverged).
+    pub fn prediction(&self, id: DemonId) -> f64 {
+        let (block, i) = self.block(id);
+        match block.status[i] {
+            DemonStatus::Learning => block.v[i],
+            DemonStatus::Diverged { .. } => f64::NAN,
+        }
+    }
+
+    /// Every demon's prediction, in id order.
+    pub fn predictions(&self) -> Vec<f64> {
+        (0..self.len())
+            .map(|i| self.prediction(DemonId(i)))
+            .collect()
+    }
+
+    /// A demon's status.
+    pub fn status(&self, id: DemonId) -> &DemonStatus {
+        let (block, i) = self.block(id);
+        &block.status[i]
+    }
+
+    /// The demons that have diverged.
+    pub fn diverged(&self) -> impl Iterator<Item = DemonId> + '_ {
+        (0..self.len())
+            .map(DemonId)
+            .filter(|&id| *self.status(id) != DemonStatus::Learning)
+    }
+
+    /// A demon's weights, made explicit (O(n)).
+    pub fn weights(&self, id: DemonId) -> Vec<f64> {
+        let slot = &self.slots[id.0];
+        self.groups[slot.group].weights(slot.column)
+    }
+
+    /// Negates every demon's weights: `U ← −U`, `D ← −D` negates (1) exactly.
+    pub fn negate_weights(&mut self) {
+        for b in self.groups.iter_mut().flat_map(|g| g.blocks.iter_mut()) {
+            b.u.iter_mut().for_each(|u| *u = -*u);
+            b.d.iter_mut().for_each(|d| *d = -*d);
+            b.v.iter_mut().for_each(|v| *v = -*v);
+        }
+    }
+
+    /// Bytes of learning state held (weights, traces, per-demon scalars).
+    pub fn state_bytes(&self) -> usize {
+        self.groups
+            .iter()
+            .map(|g| {
+                g.e_hat.len() * 9
+                    + g.support.capacity() * 4
+                    + g.blocks.len() * (self.n_state * BLOCK * 4 + BLOCK * 8 * 4)
+            })
+            .sum()
+    }
+}

@@ -1,0 +1,299 @@
+//! The fast Horde against the reference TD(λ) learners (issue: the fastest Horde).
+//!
+//! On random sparse streams with constant, event-triggered (γ = 0 resets) and soft terminations
+//! and several λ, every fast demon's prediction must stay within a stated tolerance of the
+//! reference `DemonSet` running the literal `f64` equations, for thousands of ticks.
+
+use horde_twin::horde::fast::FastHorde;
+use horde_twin::horde::{
+    Cumulant, DemonId, DemonSet, DemonStatus, Expression, LearnerKind, LearnerParams, Question,
+    SparseVec, Step, StepSize, Termination,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const N: usize = 300;
+const CHANNELS: [&str; 3] = ["Light0", "IRDistance0", "MotorCurrent0"];
+
+/// Tolerance on predictions: `|fast − reference| ≤ TOL · (1 + max |reference|)` over the run.
+/// The fast path stores weights in `f32` (relative rounding 6·10⁻⁸ per write, see the module
+/// doc of `horde::fast`); 10⁻⁴ leaves room for thousands of accumulated roundings.
+const TOL: f64 = 1e-4;
+
+struct Tick {
+    obs: Vec<f64>,
+    x: SparseVec,
+}
+
+/// Channels follow smooth random walks (so tile-like features persist for a while, as on a
+/// robot); features are a bias plus 30 active features drawn from a slowly moving window.
+fn stream(seed: u64, len: usize) -> Vec<Tick> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut obs = vec![0.5f64; CHANNELS.len()];
+    let mut centre = 100.0f64;
+    (0..len)
+        .map(|_| {
+            for o in obs.iter_mut() {
+                *o = (*o + rng.random_range(-0.05f64..0.05)).clamp(0.0, 1.0);
+            }
+            centre = (centre + rng.random_range(-3.0..3.0)).clamp(40.0, N as f64 - 41.0);
+            let mut active = vec![N - 1];
+            while active.len() < 31 {
+                let j = (centre + rng.random_range(-40.0..40.0)) as usize;
+                if !active.contains(&j) {
+                    active.push(j);
+                }
+            }
+            let pairs = active
+                .into_iter()
+                .map(|j| (j, if j % 7 == 0 { 0.5 } else { 1.0 }));
+            Tick {
+                obs: obs.clone(),
+                x: SparseVec::from_pairs(N, pairs).unwrap(),
+            }
+        })
+        .collect()
+}
+
+/// `(name, question, λ, α₀)`; `α = α₀/‖x‖₁`.
+fn questions() -> Vec<(String, Question, f64, f64)> {
+    let expr = |t: &str| Expression::over_channels(t, &CHANNELS).unwrap();
+    let cumulants = [
+        ("light", Cumulant::Channel(0)),
+        ("ir", Cumulant::Channel(1)),
+        ("feature 5", Cumulant::Feature(150)),
+        (
+            "power",
+            Cumulant::Expression(expr("abs(Light0 * MotorCurrent0) * 10")),
+        ),
+    ];
+    let terminations = [
+        ("γ0", Termination::constant(0.0).unwrap()),
+        ("γ0.8", Termination::constant(0.8).unwrap()),
+        ("γ0.95", Termination::constant(0.95).unwrap()),
+        ("γ0.9875", Termination::constant(0.9875).unwrap()),
+        (
+            "γ1 until an event",
+            Termination::event(expr("IRDistance0 > 0.6"), 0.0, 1.0).unwrap(),
+        ),
+        (
+            "event",
+            Termination::event(expr("IRDistance0 > 0.7"), 0.0, 0.95).unwrap(),
+        ),
+        (
+            "soft",
+            Termination::event(expr("MotorCurrent0 > 0.6"), 0.3, 0.99).unwrap(),
+        ),
+    ];
+    // γλ = 0.9999 decays so slowly that only the forced fold every 1000 ticks renormalises the
+    // trace; a small α keeps TD(1) on such a long trace stable.
+    let mut out = vec![(
+        "light γ0.9999 λ1".to_owned(),
+        Question::on_policy(Cumulant::Channel(0), Termination::constant(0.9999).unwrap()),
+        1.0,
+        0.0005,
+    )];
+    for (c_name, c) in &cumulants {
+        for (t_name, t) in &terminations {
+            for lambda in [0.0, 0.5, 0.9] {
+                out.push((
+                    format!("{c_name} {t_name} λ{lambda}"),
+                    Question::on_policy(c.clone(), t.clone()),
+                    lambda,
+                    0.05,
+                ));
+            }
+        }
+    }
+    out
+}
+
+fn step<'a>(a: &'a Tick, b: &'a Tick) -> Step<'a> {
+    Step {
+        x_t: &a.x,
+        x_tp1: &b.x,
+        obs_t: &a.obs,
+        obs_tp1: &b.obs,
+        a_t: 0,
+        mu_t: 1.0,
+    }
+}
+
+#[test]
+fn fast_td_matches_the_reference_learners() {
+    let ticks = stream(11, 5000);
+    let mut fast = FastHorde::new(N, 1);
+    let mut reference = DemonSet::new(N, 1);
+    for (name, q, lambda, alpha_0) in questions() {
+        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda);
+        fast.add(name.clone(), q.clone(), LearnerKind::Td, &params)
+            .unwrap();
+        reference.add(name, q, LearnerKind::Td, &params).unwrap();
+    }
+    assert!(fast.groups() >= 7 * 3);
+    let demons = fast.len();
+    let (mut worst, mut scale) = (vec![0.0f64; demons], vec![0.0f64; demons]);
+    for w in ticks.windows(2) {
+        let s = step(&w[0], &w[1]);
+        fast.step(&s).unwrap();
+        reference.step(&s).unwrap();
+        for (k, (f, r)) in fast
+            .predictions()
+            .iter()
+            .zip(reference.predictions())
+            .enumerate()
+        {
+            worst[k] = worst[k].max((f - r).abs());
+            scale[k] = scale[k].max(r.abs());
+        }
+    }
+    assert_eq!(reference.diverged().count(), 0);
+    assert_eq!(fast.diverged().count(), 0);
+    let relative: Vec<f64> = worst
+        .iter()
+        .zip(&scale)
+        .map(|(w, s)| w / (1.0 + s))
+        .collect();
+    let (k, &largest) = relative
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap();
+    println!(
+        "{demons} demons, 5000 ticks: largest |fast − reference| / (1 + max |prediction|) = \
+         {largest:.2e} ({})",
+        fast.name(DemonId(k))
+    );
+    for k in 0..demons {
+        assert!(
+            relative[k] <= TOL,
+            "{}: off by {} (predictions up to {})",
+            fast.name(DemonId(k)),
+            worst[k],
+            scale[k]
+        );
+    }
+    // And the weights themselves, made explicit, agree too.
+    for id in 0..fast.len() {
+        let fw = fast.weights(DemonId(id));
+        let rw = reference.demon(DemonId(id)).learner().weights();
+        let gap = fw
+            .iter()
+            .zip(rw)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            gap <= TOL * (1.0 + scale[id]),
+            "{}: weights off by {gap}",
+            fast.name(DemonId(id))
+        );
+    }
+}
+
+#[test]
+fn fast_parallel_is_bit_identical_to_serial() {
+    let ticks = stream(12, 1500);
+    let build = || {
+        let mut h = FastHorde::new(N, 1);
+        for (name, q, lambda, alpha_0) in questions() {
+            let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda);
+            h.add(name, q, LearnerKind::Td, &params).unwrap();
+        }
+        h
+    };
+    let (mut p, mut s) = (build(), build());
+    s.set_parallel(false);
+    for w in ticks.windows(2) {
+        p.step(&step(&w[0], &w[1])).unwrap();
+        s.step(&step(&w[0], &w[1])).unwrap();
+        let bits = |h: &FastHorde| {
+            h.predictions()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&p), bits(&s));
+    }
+}
+
+#[test]
+fn negating_weights_negates_predictions_exactly() {
+    let ticks = stream(13, 600);
+    let mut fast = FastHorde::new(N, 1);
+    let mut reference = DemonSet::new(N, 1);
+    for (name, q, lambda, alpha_0) in questions().into_iter().step_by(5) {
+        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda);
+        fast.add(name.clone(), q.clone(), LearnerKind::Td, &params)
+            .unwrap();
+        reference.add(name, q, LearnerKind::Td, &params).unwrap();
+    }
+    for (t, w) in ticks.windows(2).enumerate() {
+        if t == 300 {
+            fast.negate_weights();
+            reference.negate_weights();
+        }
+        fast.step(&step(&w[0], &w[1])).unwrap();
+        reference.step(&step(&w[0], &w[1])).unwrap();
+    }
+    for (f, r) in fast.predictions().iter().zip(reference.predictions()) {
+        assert!((f - r).abs() <= TOL * (1.0 + r.abs()), "{f} vs {r}");
+    }
+}
+
+#[test]
+fn a_diverging_fast_demon_is_frozen_and_reported() {
+    let mut ticks = stream(14, 400);
+    ticks[200].obs[1] = f64::NAN;
+    let mut fast = FastHorde::new(N, 1);
+    let q = |c| Question::on_policy(Cumulant::Channel(c), Termination::constant(0.9).unwrap());
+    let light = fast
+        .add(
+            "light",
+            q(0),
+            LearnerKind::Td,
+            &LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9),
+        )
+        .unwrap();
+    let ir = fast
+        .add(
+            "ir",
+            q(1),
+            LearnerKind::Td,
+            &LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9),
+        )
+        .unwrap();
+    let wild = fast
+        .add(
+            "wild",
+            q(0),
+            LearnerKind::Td,
+            &LearnerParams::new(StepSize::Constant(10.0), 0.9),
+        )
+        .unwrap();
+    for w in ticks.windows(2) {
+        fast.step(&step(&w[0], &w[1])).unwrap();
+    }
+    assert_eq!(fast.status(light), &DemonStatus::Learning);
+    assert!(fast.prediction(light).is_finite());
+    assert!(matches!(
+        fast.status(ir),
+        DemonStatus::Diverged { tick: 200, .. }
+    ));
+    assert!(matches!(fast.status(wild), DemonStatus::Diverged { .. }));
+    assert!(fast.prediction(wild).is_nan());
+}
+
+#[test]
+fn the_fast_path_refuses_what_it_cannot_do_and_a_broken_stream() {
+    let mut fast = FastHorde::new(N, 1);
+    let q = Question::on_policy(Cumulant::Channel(0), Termination::constant(0.9).unwrap());
+    let p = LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9);
+    assert!(fast.add("gtd", q.clone(), LearnerKind::Gtd, &p).is_err());
+    fast.add("td", q, LearnerKind::Td, &p).unwrap();
+    let ticks = stream(15, 4);
+    fast.step(&step(&ticks[0], &ticks[1])).unwrap();
+    assert!(
+        fast.step(&step(&ticks[2], &ticks[3])).is_err(),
+        "x_t must follow x_tp1"
+    );
+}
