@@ -4,4 +4,5 @@
 //! The [`horde`] module is the learning core. It depends on nothing but maths crates, so demons
 //! written against it run unchanged on logs, in simulation and on hardware.
 
+pub mod bench;
 pub mod horde;

@@ -4,9 +4,10 @@
 
 use std::process::ExitCode;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
+use horde_twin::bench::{self as workload, Implementation, Measurement};
 use horde_twin::horde::LearnerKind;
 use horde_twin::horde::features::{self, ChannelRange};
 
@@ -28,6 +29,26 @@ enum Command {
         /// `presets` or `learners`; both when omitted.
         what: Option<String>,
     },
+    /// Measure the reference and the fast Horde on nexting-shaped work, in the same run.
+    ///
+    /// Each measurement runs in its own process so that its peak memory is its own.
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct BenchArgs {
+    /// Numbers of TD(λ) demons to measure, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [2160, 8000, 30000, 90000])]
+    demons: Vec<usize>,
+    /// Measure each configuration for at least this many seconds.
+    #[arg(long, default_value_t = 3.0)]
+    seconds: f64,
+    /// Skip the reference above this many demons (it needs about 100 kB per demon).
+    #[arg(long, default_value_t = 90000)]
+    reference_up_to: usize,
+    /// Internal: measure one configuration and print it as JSON.
+    #[arg(long, hide = true)]
+    worker: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -51,6 +72,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::List { what } => list(what.as_deref()),
+        Command::Bench(args) => bench(&args),
     }
 }
 
@@ -83,5 +105,99 @@ fn list(what: Option<&str>) -> Result<ExitCode> {
             println!("  {:<16} {}", kind.to_string(), kind.paper_name());
         }
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn bench(args: &BenchArgs) -> Result<ExitCode> {
+    if let Some(which) = &args.worker {
+        let implementation = match which.as_str() {
+            "reference" => Implementation::Reference,
+            "fast" => Implementation::Fast,
+            other => anyhow::bail!("unknown implementation `{other}`"),
+        };
+        let demons = *args.demons.first().context("--worker needs --demons N")?;
+        let (warmup, min_ticks, max_ticks) = match implementation {
+            Implementation::Reference => (3, 5, 200),
+            Implementation::Fast => (300, 30, 5000),
+        };
+        let m = workload::measure(
+            implementation,
+            demons,
+            warmup,
+            min_ticks,
+            max_ticks,
+            args.seconds,
+        )?;
+        println!("{}", serde_json::to_string(&m)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!(
+        "nexting-shaped TD(λ): 6065 features, 457 active, λ = 0.9, γ ∈ {{0, 0.8, 0.95, 0.9875}}, {threads} threads"
+    );
+    println!(
+        "{:>7}  {:>10} {:>14} {:>10}  {:>10} {:>14} {:>10}  {:>7}",
+        "demons", "ref ms", "ref upd/s", "ref peak", "fast ms", "fast upd/s", "fast peak", "ratio"
+    );
+    let exe = std::env::current_exe()?;
+    let run_worker = |implementation: &str, demons: usize| -> Result<Measurement> {
+        let out = std::process::Command::new(&exe)
+            .args([
+                "bench",
+                "--worker",
+                implementation,
+                "--demons",
+                &demons.to_string(),
+            ])
+            .args(["--seconds", &args.seconds.to_string()])
+            .output()?;
+        anyhow::ensure!(
+            out.status.success(),
+            "the {implementation} measurement of {demons} demons failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        Ok(serde_json::from_slice(&out.stdout)?)
+    };
+    let gib = |m: &Measurement| {
+        m.peak_rss_bytes.map_or("?".to_owned(), |b| {
+            format!("{:.2} GiB", b as f64 / (1u64 << 30) as f64)
+        })
+    };
+    for &demons in &args.demons {
+        let reference = (demons <= args.reference_up_to)
+            .then(|| run_worker("reference", demons))
+            .transpose()?;
+        let fast = run_worker("fast", demons)?;
+        let (r_ms, r_ups, r_peak, ratio) = match &reference {
+            Some(r) => (
+                format!("{:.2}", r.median_ms_per_tick),
+                format!("{:.3e}", r.demon_updates_per_second),
+                gib(r),
+                format!("{:.1}x", r.median_ms_per_tick / fast.median_ms_per_tick),
+            ),
+            None => ("-".into(), "-".into(), "-".into(), "-".into()),
+        };
+        println!(
+            "{demons:>7}  {r_ms:>10} {r_ups:>14} {r_peak:>10}  {:>10.2} {:>14.3e} {:>10}  {ratio:>7}",
+            fast.median_ms_per_tick,
+            fast.demon_updates_per_second,
+            gib(&fast),
+        );
+    }
+    println!(
+        "(median over the measured ticks; peak = the measuring process's peak resident memory)"
+    );
+    let bandwidth = workload::memory_bandwidth(1 << 30, 2.0);
+    println!(
+        "memory bandwidth, random 256-byte rows read and written back over 1 GiB: {:.1} GB/s",
+        bandwidth / 1e9
+    );
+    println!(
+        "the fast path moves at least 2 × 457 × 4 bytes per demon per tick (its active rows, read \
+         and written back): {:.0} MB per tick at {} demons, {:.1} ms at that bandwidth",
+        2.0 * 457.0 * 4.0 * *args.demons.iter().max().unwrap_or(&0) as f64 / 1e6,
+        args.demons.iter().max().unwrap_or(&0),
+        2.0 * 457.0 * 4.0 * *args.demons.iter().max().unwrap_or(&0) as f64 / bandwidth * 1e3
+    );
     Ok(ExitCode::SUCCESS)
 }

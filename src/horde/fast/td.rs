@@ -77,18 +77,51 @@ impl Block {
         self.cumulants.len()
     }
 
+    /// One tick of this block, with the widest vector instructions the CPU has. The kernels
+    /// are the same code compiled twice; without fused multiply-adds written out, the compiler
+    /// may not contract `a * b + c`, so both give the same results, bit for bit.
     fn tick(&mut self, s: &Shared<'_>) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            unsafe { self.tick_avx512(s) };
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.tick_avx2(s) };
+            return;
+        }
+        self.tick_kernel(s);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn tick_avx512(&mut self, s: &Shared<'_>) {
+        self.tick_kernel(s);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn tick_avx2(&mut self, s: &Shared<'_>) {
+        self.tick_kernel(s);
+    }
+
+    #[inline(always)]
+    fn tick_kernel(&mut self, s: &Shared<'_>) {
         let len = self.len();
         // Pass 1: w_tᵀx_{t+1}.
         let mut v_tp1 = [0.0f64; BLOCK];
         for (j, x_j) in s.x_tp1.iter() {
             let row = &self.u[j * BLOCK..(j + 1) * BLOCK];
             let e_hat_j = s.e_hat[j];
-            for i in 0..BLOCK {
-                v_tp1[i] += x_j * (f64::from(row[i]) + e_hat_j * self.d[i]);
+            for ((acc, &u), &d) in v_tp1.iter_mut().zip(row).zip(&self.d) {
+                *acc += x_j * (f64::from(u) + e_hat_j * d);
             }
         }
-        // δ_i and D_i ← D_i + α_i δ_i c.
+        // δ_i and D_i ← D_i + α_i δ_i c (one demon's scalars across several arrays).
+        #[allow(clippy::needless_range_loop)]
         for i in 0..len {
             if self.status[i] != DemonStatus::Learning {
                 continue;
@@ -119,8 +152,8 @@ impl Block {
                 let j = j as usize;
                 let row = &mut self.u[j * BLOCK..(j + 1) * BLOCK];
                 let e_hat_j = s.e_hat[j];
-                for i in 0..BLOCK {
-                    row[i] = (f64::from(row[i]) + e_hat_j * self.d[i]) as f32;
+                for (u, &d) in row.iter_mut().zip(&self.d) {
+                    *u = (f64::from(*u) + e_hat_j * d) as f32;
                 }
             }
             self.d = [0.0; BLOCK];
@@ -130,13 +163,13 @@ impl Block {
         for (k, (j, x_j)) in s.x_tp1.iter().enumerate() {
             let row = &mut self.u[j * BLOCK..(j + 1) * BLOCK];
             let (delta_j, e_hat_new) = (s.delta_e_hat[k], s.e_hat_new[k]);
-            for i in 0..BLOCK {
-                let u = (f64::from(row[i]) - delta_j * self.d[i]) as f32;
-                row[i] = u;
-                v[i] += x_j * (f64::from(u) + e_hat_new * self.d[i]);
+            for ((u, acc), &d) in row.iter_mut().zip(v.iter_mut()).zip(&self.d) {
+                *u = (f64::from(*u) - delta_j * d) as f32;
+                *acc += x_j * (f64::from(*u) + e_hat_new * d);
             }
         }
         self.v = v;
+        #[allow(clippy::needless_range_loop)]
         for i in 0..len {
             if self.status[i] == DemonStatus::Learning
                 && !(self.v[i].is_finite() && self.delta[i].is_finite() && self.d[i].is_finite())
