@@ -174,7 +174,7 @@ fn fast_td_matches_the_reference_learners() {
         );
     }
     // And the weights themselves, made explicit, agree too.
-    for id in 0..fast.len() {
+    for (id, demon_scale) in scale.iter().enumerate() {
         let fw = fast.weights(DemonId(id));
         let rw = reference.demon(DemonId(id)).learner().weights();
         let gap = fw
@@ -183,7 +183,7 @@ fn fast_td_matches_the_reference_learners() {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         assert!(
-            gap <= TOL * (1.0 + scale[id]),
+            gap <= TOL * (1.0 + demon_scale),
             "{}: weights off by {gap}",
             fast.name(DemonId(id))
         );
