@@ -349,3 +349,52 @@ fn demons_are_addressable_and_questions_are_checked() {
             .is_err()
     );
 }
+
+#[test]
+fn monitors_follow_their_demon() {
+    use horde_twin::horde::{RupeeVec, Ude};
+    let ticks = stream(5, 800);
+    let mut set = DemonSet::new(N, ACTIONS);
+    let q = Question {
+        cumulant: Cumulant::Channel(0),
+        termination: Termination::constant(0.8).unwrap(),
+        policy: TargetPolicy::Constant(1),
+    };
+    let id = set
+        .add("light", q, LearnerKind::Gtd, &gtd_params())
+        .unwrap();
+    let rupee = || RupeeVec::with_robot_settings(N, StepSize::PerActiveFeature(0.1), 0.9).unwrap();
+    set.monitor_rupee(id, rupee()).unwrap();
+    set.monitor_ude(id, Ude::with_thesis_settings(0.1 / 5.0, 1e-3).unwrap());
+    assert!(
+        set.monitor_rupee(
+            id,
+            RupeeVec::new(N + 1, StepSize::Constant(0.1), 0.1).unwrap()
+        )
+        .is_err()
+    );
+    run(&mut set, &ticks);
+    // The same by hand: a GTD(λ) learner and RUPEE_vec fed its δ and trace.
+    let mut gtd = Gtd::new(N, &gtd_params().check().unwrap());
+    let mut by_hand = rupee();
+    for w in ticks.windows(2) {
+        let rho_t = if w[0].action == 1 {
+            ACTIONS as f64
+        } else {
+            0.0
+        };
+        let delta = gtd.update(&Transition {
+            x_t: &w[0].x,
+            x_tp1: &w[1].x,
+            rho_t,
+            z_tp1: w[1].obs[0],
+            gamma_t: 0.8,
+            gamma_tp1: 0.8,
+        });
+        by_hand.update(delta, gtd.trace().unwrap(), &w[0].x);
+    }
+    let demon = set.demon(id);
+    assert_eq!(demon.rupee(), Some(by_hand.value()));
+    assert!(demon.rupee().unwrap() > 0.0);
+    assert!(demon.ude().unwrap().is_finite());
+}

@@ -20,8 +20,8 @@ use rayon::prelude::*;
 
 use super::learners::greedy_probabilities;
 use super::{
-    Cumulant, DemonId, HordeError, Learner, LearnerKind, LearnerParams, Question, Signals,
-    SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition,
+    Cumulant, DemonId, HordeError, Learner, LearnerKind, LearnerParams, Question, RupeeVec,
+    Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition, Ude,
 };
 
 /// Why a demon stopped learning.
@@ -67,6 +67,8 @@ pub struct Demon {
     status: DemonStatus,
     prediction: f64,
     delta: f64,
+    rupee: Option<RupeeVec>,
+    ude: Option<Ude>,
 }
 
 impl Demon {
@@ -92,6 +94,14 @@ impl Demon {
     /// The TD error of the latest update.
     pub fn delta(&self) -> f64 {
         self.delta
+    }
+    /// The RUPEE_vec estimate of its RMSPBE, when monitored.
+    pub fn rupee(&self) -> Option<f64> {
+        self.rupee.as_ref().map(RupeeVec::value)
+    }
+    /// Its UDE, when monitored.
+    pub fn ude(&self) -> Option<f64> {
+        self.ude.as_ref().map(Ude::value)
     }
     fn is_learning(&self) -> bool {
         self.status == DemonStatus::Learning
@@ -248,6 +258,8 @@ impl DemonSet {
             status: DemonStatus::Learning,
             prediction: 0.0,
             delta: 0.0,
+            rupee: None,
+            ude: None,
         });
         self.referenced.push(false);
         self.by_name.insert(name, id);
@@ -273,6 +285,29 @@ impl DemonSet {
             LearnerKind::GreedyGq,
             params,
         )
+    }
+
+    /// Monitors a demon's learning progress with RUPEE_vec (SPEC §3), updated from its own δ,
+    /// trace and features after every learning step. Its length must match the demon's weights.
+    pub fn monitor_rupee(&mut self, id: DemonId, rupee: RupeeVec) -> Result<(), HordeError> {
+        let d = &mut self.demons[id.0];
+        let n = d.learner.weights().len();
+        if rupee.h_hat().len() != n || d.learner.trace().is_none() {
+            return Err(HordeError::InvalidDemon {
+                name: d.name.clone(),
+                message: format!(
+                    "RUPEE over {} features cannot monitor a learner of {n} (or one without a trace)",
+                    rupee.h_hat().len()
+                ),
+            });
+        }
+        d.rupee = Some(rupee);
+        Ok(())
+    }
+
+    /// Monitors a demon's surprise with UDE (SPEC §3, thesis §9.1).
+    pub fn monitor_ude(&mut self, id: DemonId, ude: Ude) {
+        self.demons[id.0].ude = Some(ude);
     }
 
     /// Number of demons.
@@ -538,6 +573,12 @@ fn update_demon(d: &mut Demon, s: &Shared, step: &Step<'_>, layout: StateActionL
         gamma_t: s.gamma_t,
         gamma_tp1: s.gamma_tp1,
     });
+    if let (Some(rupee), Some(e)) = (&mut d.rupee, d.learner.trace()) {
+        rupee.update(d.delta, e, &x_t);
+    }
+    if let Some(ude) = &mut d.ude {
+        ude.update(d.delta);
+    }
     d.prediction = d.learner.predict(&x_tp1);
     let finite = d.delta.is_finite()
         && d.prediction.is_finite()
