@@ -288,7 +288,13 @@ fn the_fast_path_refuses_what_it_cannot_do_and_a_broken_stream() {
     let mut fast = FastHorde::new(N, 1);
     let q = Question::on_policy(Cumulant::Channel(0), Termination::constant(0.9).unwrap());
     let p = LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9);
-    assert!(fast.add("gtd", q.clone(), LearnerKind::Gtd, &p).is_err());
+    assert!(fast.add("gq", q.clone(), LearnerKind::Gq, &p).is_err());
+    assert!(fast.add("htd", q.clone(), LearnerKind::Htd, &p).is_err());
+    let greedy = Question {
+        policy: horde_twin::horde::TargetPolicy::Greedy(DemonId(0)),
+        ..q.clone()
+    };
+    assert!(fast.add("greedy", greedy, LearnerKind::Gtd, &p).is_err());
     fast.add("td", q, LearnerKind::Td, &p).unwrap();
     let ticks = stream(15, 4);
     fast.step(&step(&ticks[0], &ticks[1])).unwrap();
@@ -296,4 +302,142 @@ fn the_fast_path_refuses_what_it_cannot_do_and_a_broken_stream() {
         fast.step(&step(&ticks[2], &ticks[3])).is_err(),
         "x_t must follow x_tp1"
     );
+}
+
+/// GTD(λ) demons, off-policy (constant-action and Gibbs targets: ρ ∈ {0, 1/μ, …}), with event
+/// and soft terminations, half of them monitored by RUPEE_vec.
+#[test]
+fn fast_gtd_and_rupee_match_the_reference_learners() {
+    use horde_twin::horde::{GibbsPolicy, RupeeVec, TargetPolicy};
+    const ACTIONS: usize = 3;
+    let ticks = stream(21, 4000);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let actions: Vec<usize> = (0..ticks.len())
+        .map(|_| rng.random_range(0..ACTIONS))
+        .collect();
+    let mut theta = Vec::new();
+    for _ in 0..50 {
+        theta.push((
+            rng.random_range(0..N * ACTIONS),
+            rng.random_range(-1.0..1.0),
+        ));
+    }
+    theta.sort_by_key(|p| p.0);
+    theta.dedup_by_key(|p| p.0);
+    let gibbs = TargetPolicy::Gibbs(GibbsPolicy {
+        theta: SparseVec::from_pairs(N * ACTIONS, theta).unwrap(),
+    });
+    let policies = [
+        TargetPolicy::Behaviour,
+        TargetPolicy::Constant(0),
+        TargetPolicy::Constant(2),
+        gibbs,
+    ];
+    let mut fast = FastHorde::new(N, ACTIONS);
+    let mut reference = DemonSet::new(N, ACTIONS);
+    let mut monitored = Vec::new();
+    for (k, (name, q, lambda, alpha_0)) in questions().into_iter().enumerate() {
+        let policy = policies[k % policies.len()].clone();
+        let q = Question { policy, ..q };
+        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda)
+            .with_alpha_h(StepSize::PerActiveFeature(alpha_0 / 10.0));
+        if k % 2 == 0 {
+            let (alpha_hat, beta_0) = (StepSize::PerActiveFeature(5.0 * alpha_0), 0.01);
+            let id = fast
+                .add_with_rupee(name.clone(), q.clone(), &params, alpha_hat, beta_0)
+                .unwrap();
+            let r = reference.add(name, q, LearnerKind::Gtd, &params).unwrap();
+            reference
+                .monitor_rupee(r, RupeeVec::new(N, alpha_hat, beta_0).unwrap())
+                .unwrap();
+            monitored.push(id);
+        } else {
+            fast.add(name.clone(), q.clone(), LearnerKind::Gtd, &params)
+                .unwrap();
+            reference.add(name, q, LearnerKind::Gtd, &params).unwrap();
+        }
+    }
+    let demons = fast.len();
+    let (mut worst, mut scale) = (vec![0.0f64; demons], vec![0.0f64; demons]);
+    let mut rupee_worst = vec![0.0f64; demons];
+    let mut rupee_scale = vec![0.0f64; demons];
+    for (t, w) in ticks.windows(2).enumerate() {
+        let s = Step {
+            a_t: actions[t],
+            mu_t: 1.0 / ACTIONS as f64,
+            ..step(&w[0], &w[1])
+        };
+        fast.step(&s).unwrap();
+        reference.step(&s).unwrap();
+        for (k, (f, r)) in fast
+            .predictions()
+            .iter()
+            .zip(reference.predictions())
+            .enumerate()
+        {
+            worst[k] = worst[k].max((f - r).abs());
+            scale[k] = scale[k].max(r.abs());
+        }
+        if t > 100 {
+            for &id in &monitored {
+                // Compared as MSPBE estimates (RUPEE²): the square root amplifies any rounding
+                // without bound where the estimate nears zero.
+                let (f, r) = (
+                    fast.rupee(id).unwrap(),
+                    reference.demon(id).rupee().unwrap(),
+                );
+                rupee_worst[id.0] = rupee_worst[id.0].max((f * f - r * r).abs());
+                rupee_scale[id.0] = rupee_scale[id.0].max(r * r);
+            }
+        }
+    }
+    let diverged: Vec<_> = reference
+        .diverged()
+        .map(|(_, d)| d.name().to_owned())
+        .collect();
+    assert!(
+        diverged.is_empty(),
+        "reference demons diverged: {diverged:?}"
+    );
+    assert_eq!(fast.diverged().count(), 0);
+    let relative: Vec<f64> = worst
+        .iter()
+        .zip(&scale)
+        .map(|(w, s)| w / (1.0 + s))
+        .collect();
+    let (k, &largest) = relative
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap();
+    let rupee_relative: Vec<f64> = rupee_worst
+        .iter()
+        .zip(&rupee_scale)
+        .map(|(w, s)| w / (1.0 + s))
+        .collect();
+    let largest_rupee = rupee_relative.iter().copied().fold(0.0, f64::max);
+    println!(
+        "{demons} GTD(λ) demons, 4000 ticks: largest |fast − reference| / (1 + max |prediction|) \
+         = {largest:.2e} ({}); the same for RUPEE_vec² (ticks 100 on): {largest_rupee:.2e}",
+        fast.name(DemonId(k))
+    );
+    for k in 0..demons {
+        assert!(
+            relative[k] <= TOL,
+            "{}: off by {} (predictions up to {})",
+            fast.name(DemonId(k)),
+            worst[k],
+            scale[k]
+        );
+    }
+    assert!(monitored.iter().all(|id| rupee_scale[id.0] > 0.0));
+    for &id in &monitored {
+        assert!(
+            rupee_relative[id.0] <= TOL,
+            "{}: RUPEE off by {} (values up to {})",
+            fast.name(id),
+            rupee_worst[id.0],
+            rupee_scale[id.0]
+        );
+    }
 }

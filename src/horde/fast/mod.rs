@@ -60,6 +60,10 @@
 //! reference learners on thousands of ticks and states the tolerance. `ê`, `c` and `D` stay in
 //! `f64` (they are `n` and `demons` numbers, not `n × demons`).
 
+mod gtd;
+mod horde;
 mod td;
 
-pub use td::{BLOCK, C_MIN, FastHorde, MAX_TICKS_BETWEEN_FOLDS};
+pub use gtd::GTD_BLOCK;
+pub use horde::FastHorde;
+pub use td::{BLOCK, C_MIN, MAX_TICKS_BETWEEN_FOLDS};

@@ -1,13 +1,8 @@
 //! The TD(λ) groups of the fast Horde (see the module doc of [`super`] for the derivation).
 
-use std::collections::HashMap;
-
 use rayon::prelude::*;
 
-use crate::horde::{
-    Cumulant, DemonId, DemonStatus, Fault, HordeError, LearnerKind, LearnerParams, Question,
-    Signals, SparseVec, Step, StepSize, TargetPolicy, Termination,
-};
+use crate::horde::{Cumulant, DemonStatus, Fault, Signals, SparseVec, Step, StepSize, Termination};
 
 /// Demons per block: a block's `U` is `n × BLOCK` numbers, row `j` holding the weights of
 /// feature `j` for the block's demons, contiguous (256 bytes: four cache lines, SIMD-friendly).
@@ -18,14 +13,6 @@ pub const C_MIN: f64 = 1e-3;
 
 /// A fold happens at least this often, even when `γλ` is close to 1.
 pub const MAX_TICKS_BETWEEN_FOLDS: u64 = 1000;
-
-/// One demon's place in the fast Horde.
-#[derive(Clone, Debug)]
-struct Slot {
-    name: String,
-    group: usize,
-    column: usize,
-}
 
 /// Up to [`BLOCK`] demons of one group.
 #[derive(Clone, Debug)]
@@ -185,9 +172,9 @@ impl Block {
 
 /// Demons sharing one trace: same termination and λ, on-policy TD(λ).
 #[derive(Clone, Debug)]
-struct Group {
-    termination: Termination,
-    lambda: f64,
+pub(super) struct TdGroup {
+    pub termination: Termination,
+    pub lambda: f64,
     blocks: Vec<Block>,
     /// The trace is `c · ê`.
     e_hat: Vec<f64>,
@@ -199,8 +186,8 @@ struct Group {
     started: bool,
 }
 
-impl Group {
-    fn new(n: usize, termination: Termination, lambda: f64) -> Self {
+impl TdGroup {
+    pub fn new(n: usize, termination: Termination, lambda: f64) -> Self {
         Self {
             termination,
             lambda,
@@ -233,7 +220,7 @@ impl Group {
         self.started = true;
     }
 
-    fn tick(&mut self, step: &Step<'_>, signals_tp1: &Signals<'_>, tick: u64, parallel: bool) {
+    pub fn tick(&mut self, step: &Step<'_>, signals_tp1: &Signals<'_>, tick: u64, parallel: bool) {
         if !self.started {
             self.start(step.x_t);
         }
@@ -299,263 +286,62 @@ impl Group {
         self.add_to_support(step.x_tp1);
     }
 
-    fn weights(&self, column: usize) -> Vec<f64> {
+    pub fn weights(&self, column: usize) -> Vec<f64> {
         let block = &self.blocks[column / BLOCK];
         let i = column % BLOCK;
         (0..self.e_hat.len())
             .map(|j| f64::from(block.u[j * BLOCK + i]) + self.e_hat[j] * block.d[i])
             .collect()
     }
-}
 
-/// A Horde of on-policy TD(λ) demons on the fast path: one trace per group of demons with the
-/// same termination and λ, lazy `f32` weights, cost per tick proportional to the active features.
-///
-/// Its interface follows [`DemonSet`](crate::horde::DemonSet); it accepts only the demons it can
-/// make fast (on-policy TD(λ)), and expects a contiguous stream: each step's `x_t` is the
-/// previous step's `x_tp1`.
-#[derive(Clone, Debug)]
-pub struct FastHorde {
-    n_state: usize,
-    n_actions: usize,
-    groups: Vec<Group>,
-    slots: Vec<Slot>,
-    by_name: HashMap<String, DemonId>,
-    last_x_tp1: Option<SparseVec>,
-    tick: u64,
-    parallel: bool,
-}
-
-const _: () = {
-    const fn send_sync<T: Send + Sync>() {}
-    send_sync::<FastHorde>();
-};
-
-impl FastHorde {
-    /// An empty fast Horde over `n_state` features and `n_actions` actions.
-    pub fn new(n_state: usize, n_actions: usize) -> Self {
-        Self {
-            n_state,
-            n_actions: n_actions.max(1),
-            groups: Vec::new(),
-            slots: Vec::new(),
-            by_name: HashMap::new(),
-            last_x_tp1: None,
-            tick: 0,
-            parallel: true,
+    /// Adds a demon; returns its column in the group.
+    pub fn push(&mut self, cumulant: Cumulant, alpha: StepSize) -> usize {
+        let n = self.e_hat.len();
+        if self.blocks.last().is_none_or(|b| b.len() == BLOCK) {
+            self.blocks.push(Block::new(n));
         }
-    }
-
-    /// Updates blocks one by one instead of in parallel (the same results, bit for bit).
-    pub fn set_parallel(&mut self, parallel: bool) {
-        self.parallel = parallel;
-    }
-
-    /// True when the fast path can learn this demon.
-    pub fn supports(question: &Question, kind: LearnerKind) -> bool {
-        kind == LearnerKind::Td
-            && question.policy == TargetPolicy::Behaviour
-            && question.cumulant.referenced_demons().is_empty()
-    }
-
-    /// Adds an on-policy TD(λ) demon.
-    pub fn add(
-        &mut self,
-        name: impl Into<String>,
-        question: Question,
-        kind: LearnerKind,
-        params: &LearnerParams,
-    ) -> Result<DemonId, HordeError> {
-        let name = name.into();
-        let invalid = |message: &str| HordeError::InvalidDemon {
-            name: name.clone(),
-            message: message.to_owned(),
-        };
-        if self.by_name.contains_key(&name) {
-            return Err(invalid("a demon of this name already exists"));
-        }
-        if !Self::supports(&question, kind) {
-            return Err(invalid(
-                "the fast path learns on-policy TD(λ) demons whose cumulants read no other demon",
-            ));
-        }
-        if self.tick > 0 {
-            return Err(invalid("demons must be added before the first step"));
-        }
-        let checked = params.check()?;
-        let lambda = checked.lambda();
-        let group = match self
-            .groups
-            .iter()
-            .position(|g| g.termination == question.termination && g.lambda == lambda)
-        {
-            Some(g) => g,
-            None => {
-                self.groups.push(Group::new(
-                    self.n_state,
-                    question.termination.clone(),
-                    lambda,
-                ));
-                self.groups.len() - 1
-            }
-        };
-        let g = &mut self.groups[group];
-        if g.blocks.last().is_none_or(|b| b.len() == BLOCK) {
-            g.blocks.push(Block::new(self.n_state));
-        }
-        let block_index = g.blocks.len() - 1;
-        let block = g.blocks.last_mut().expect("pushed above");
+        let block_index = self.blocks.len() - 1;
+        let block = self.blocks.last_mut().expect("pushed above");
         let i = block.len();
-        let (alpha, normalised) = match checked.alpha() {
+        let (alpha, normalised) = match alpha {
             StepSize::Constant(a) => (a, false),
             StepSize::PerActiveFeature(a) => (a, true),
         };
         block.alpha[i] = alpha;
         block.normalised[i] = normalised;
-        block.cumulants.push(question.cumulant);
+        block.cumulants.push(cumulant);
         block.status.push(DemonStatus::Learning);
-        let id = DemonId(self.slots.len());
-        self.slots.push(Slot {
-            name: name.clone(),
-            group,
-            column: block_index * BLOCK + i,
-        });
-        self.by_name.insert(name, id);
-        Ok(id)
+        block_index * BLOCK + i
     }
 
-    /// Learns from one tick of the stream.
-    pub fn step(&mut self, step: &Step<'_>) -> Result<(), HordeError> {
-        if step.x_t.len() != self.n_state || step.x_tp1.len() != self.n_state {
-            return Err(HordeError::DimensionMismatch(format!(
-                "feature vectors of length {} and {}, the fast Horde expects {}",
-                step.x_t.len(),
-                step.x_tp1.len(),
-                self.n_state
-            )));
-        }
-        if step.a_t >= self.n_actions {
-            return Err(HordeError::InvalidAction {
-                action: step.a_t,
-                n_actions: self.n_actions,
-            });
-        }
-        if let Some(last) = &self.last_x_tp1
-            && last != step.x_t
-        {
-            return Err(HordeError::DimensionMismatch(
-                "the fast Horde needs a contiguous stream: x_t must be the previous x_tp1".into(),
-            ));
-        }
-        self.tick += 1;
-        let signals_tp1 = Signals {
-            channels: step.obs_tp1,
-            features: step.x_tp1,
-            predictions: &[],
-        };
-        let (tick, parallel) = (self.tick, self.parallel);
-        if parallel {
-            self.groups
-                .par_iter_mut()
-                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
-        } else {
-            self.groups
-                .iter_mut()
-                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
-        }
-        match &mut self.last_x_tp1 {
-            Some(last) => last.clone_from(step.x_tp1),
-            None => self.last_x_tp1 = Some(step.x_tp1.clone()),
-        }
-        Ok(())
+    fn locate(&self, column: usize) -> (&Block, usize) {
+        (&self.blocks[column / BLOCK], column % BLOCK)
     }
 
-    /// Number of demons.
-    pub fn len(&self) -> usize {
-        self.slots.len()
-    }
-
-    /// True when there are no demons.
-    pub fn is_empty(&self) -> bool {
-        self.slots.is_empty()
-    }
-
-    /// Number of trace groups.
-    pub fn groups(&self) -> usize {
-        self.groups.len()
-    }
-
-    /// A demon's id by name.
-    pub fn id(&self, name: &str) -> Option<DemonId> {
-        self.by_name.get(name).copied()
-    }
-
-    /// A demon's name.
-    pub fn name(&self, id: DemonId) -> &str {
-        &self.slots[id.0].name
-    }
-
-    fn block(&self, id: DemonId) -> (&Block, usize) {
-        let slot = &self.slots[id.0];
-        (
-            &self.groups[slot.group].blocks[slot.column / BLOCK],
-            slot.column % BLOCK,
-        )
-    }
-
-    /// A demon's prediction at the latest observation (NaN once diverged).
-    pub fn prediction(&self, id: DemonId) -> f64 {
-        let (block, i) = self.block(id);
-        match block.status[i] {
-            DemonStatus::Learning => block.v[i],
+    pub fn prediction(&self, column: usize) -> f64 {
+        let (b, i) = self.locate(column);
+        match b.status[i] {
+            DemonStatus::Learning => b.v[i],
             DemonStatus::Diverged { .. } => f64::NAN,
         }
     }
 
-    /// Every demon's prediction, in id order.
-    pub fn predictions(&self) -> Vec<f64> {
-        (0..self.len())
-            .map(|i| self.prediction(DemonId(i)))
-            .collect()
+    pub fn status(&self, column: usize) -> &DemonStatus {
+        let (b, i) = self.locate(column);
+        &b.status[i]
     }
 
-    /// A demon's status.
-    pub fn status(&self, id: DemonId) -> &DemonStatus {
-        let (block, i) = self.block(id);
-        &block.status[i]
-    }
-
-    /// The demons that have diverged.
-    pub fn diverged(&self) -> impl Iterator<Item = DemonId> + '_ {
-        (0..self.len())
-            .map(DemonId)
-            .filter(|&id| *self.status(id) != DemonStatus::Learning)
-    }
-
-    /// A demon's weights, made explicit (O(n)).
-    pub fn weights(&self, id: DemonId) -> Vec<f64> {
-        let slot = &self.slots[id.0];
-        self.groups[slot.group].weights(slot.column)
-    }
-
-    /// Negates every demon's weights: `U ← −U`, `D ← −D` negates (1) exactly.
+    /// `U ← −U`, `D ← −D` negates (1) exactly.
     pub fn negate_weights(&mut self) {
-        for b in self.groups.iter_mut().flat_map(|g| g.blocks.iter_mut()) {
+        for b in &mut self.blocks {
             b.u.iter_mut().for_each(|u| *u = -*u);
             b.d.iter_mut().for_each(|d| *d = -*d);
             b.v.iter_mut().for_each(|v| *v = -*v);
         }
     }
 
-    /// Bytes of learning state held (weights, traces, per-demon scalars).
     pub fn state_bytes(&self) -> usize {
-        self.groups
-            .iter()
-            .map(|g| {
-                g.e_hat.len() * 9
-                    + g.support.capacity() * 4
-                    + g.blocks.len() * (self.n_state * BLOCK * 4 + BLOCK * 8 * 4)
-            })
-            .sum()
+        let n = self.e_hat.len();
+        n * 9 + self.support.capacity() * 4 + self.blocks.len() * (n * BLOCK * 4 + BLOCK * 8 * 4)
     }
 }

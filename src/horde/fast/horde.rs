@@ -1,0 +1,375 @@
+//! [`FastHorde`]: the demons the fast path can learn, grouped by what they share.
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use super::gtd::{GtdDemon, GtdGroup, GtdKey};
+use super::td::TdGroup;
+use crate::horde::{
+    DemonId, DemonStatus, HordeError, LearnerKind, LearnerParams, Question, RupeeVec, Signals,
+    StateActionLayout, Step, StepSize, TargetPolicy,
+};
+
+/// Where a demon lives.
+#[derive(Clone, Copy, Debug)]
+enum Place {
+    Td { group: usize, column: usize },
+    Gtd { group: usize, column: usize },
+}
+
+#[derive(Clone, Debug)]
+struct Slot {
+    name: String,
+    place: Place,
+}
+
+/// A Horde on the fast path: on-policy TD(λ) demons, and GTD(λ) demons (optionally monitored
+/// by RUPEE_vec) on constant-action, Gibbs or behaviour target policies. Demons with the same
+/// features, termination, λ and target policy share one trace; weights are lazy `f32` rows, so
+/// a tick costs in proportion to the active features.
+///
+/// Its interface follows [`DemonSet`](crate::horde::DemonSet); it accepts only the demons it can
+/// make fast (see [`FastHorde::supports`]), and expects a contiguous stream: each step's `x_t`
+/// is the previous step's `x_tp1`.
+#[derive(Clone, Debug)]
+pub struct FastHorde {
+    layout: StateActionLayout,
+    td: Vec<TdGroup>,
+    gtd: Vec<GtdGroup>,
+    /// The distinct target policies of the GTD(λ) groups, so each ρ is computed once a tick.
+    policies: Vec<TargetPolicy>,
+    gtd_policy: Vec<usize>,
+    slots: Vec<Slot>,
+    by_name: HashMap<String, DemonId>,
+    last_x_tp1: Option<crate::horde::SparseVec>,
+    tick: u64,
+    parallel: bool,
+}
+
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<FastHorde>();
+};
+
+impl FastHorde {
+    /// An empty fast Horde over `n_state` features and `n_actions` actions.
+    pub fn new(n_state: usize, n_actions: usize) -> Self {
+        Self {
+            layout: StateActionLayout {
+                n_state,
+                n_actions: n_actions.max(1),
+            },
+            td: Vec::new(),
+            gtd: Vec::new(),
+            policies: Vec::new(),
+            gtd_policy: Vec::new(),
+            slots: Vec::new(),
+            by_name: HashMap::new(),
+            last_x_tp1: None,
+            tick: 0,
+            parallel: true,
+        }
+    }
+
+    /// Updates blocks one by one instead of in parallel (the same results, bit for bit).
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
+    }
+
+    /// True when the fast path can learn this demon: on-policy TD(λ), or GTD(λ) on a behaviour,
+    /// constant-action or Gibbs target policy, with a cumulant that reads no other demon.
+    pub fn supports(question: &Question, kind: LearnerKind) -> bool {
+        let own_signals = question.cumulant.referenced_demons().is_empty();
+        match kind {
+            LearnerKind::Td => own_signals && question.policy == TargetPolicy::Behaviour,
+            LearnerKind::Gtd => own_signals && !matches!(question.policy, TargetPolicy::Greedy(_)),
+            _ => false,
+        }
+    }
+
+    /// Adds a demon (see [`supports`](Self::supports)).
+    pub fn add(
+        &mut self,
+        name: impl Into<String>,
+        question: Question,
+        kind: LearnerKind,
+        params: &LearnerParams,
+    ) -> Result<DemonId, HordeError> {
+        self.add_monitored(name, question, kind, params, None)
+    }
+
+    /// Adds a GTD(λ) demon monitored by RUPEE_vec with LMS step size `alpha_hat` and averaging
+    /// constant `beta_0` (demons share an EMA weight, so `beta_0` joins the trace-sharing key).
+    pub fn add_with_rupee(
+        &mut self,
+        name: impl Into<String>,
+        question: Question,
+        params: &LearnerParams,
+        alpha_hat: StepSize,
+        beta_0: f64,
+    ) -> Result<DemonId, HordeError> {
+        RupeeVec::new(0, alpha_hat, beta_0)?;
+        self.add_monitored(
+            name,
+            question,
+            LearnerKind::Gtd,
+            params,
+            Some((alpha_hat, beta_0)),
+        )
+    }
+
+    fn add_monitored(
+        &mut self,
+        name: impl Into<String>,
+        question: Question,
+        kind: LearnerKind,
+        params: &LearnerParams,
+        rupee: Option<(StepSize, f64)>,
+    ) -> Result<DemonId, HordeError> {
+        let name = name.into();
+        let invalid = |message: &str| HordeError::InvalidDemon {
+            name: name.clone(),
+            message: message.to_owned(),
+        };
+        if self.by_name.contains_key(&name) {
+            return Err(invalid("a demon of this name already exists"));
+        }
+        if !Self::supports(&question, kind) {
+            return Err(invalid(
+                "the fast path learns on-policy TD(λ) demons and GTD(λ) demons on behaviour, \
+                 constant or Gibbs target policies, whose cumulants read no other demon",
+            ));
+        }
+        if self.tick > 0 {
+            return Err(invalid("demons must be added before the first step"));
+        }
+        match &question.policy {
+            TargetPolicy::Constant(a) if *a >= self.layout.n_actions => {
+                return Err(HordeError::InvalidAction {
+                    action: *a,
+                    n_actions: self.layout.n_actions,
+                });
+            }
+            TargetPolicy::Gibbs(g) if g.theta.len() != self.layout.n() => {
+                return Err(invalid(
+                    "its Gibbs policy does not match the state-action space",
+                ));
+            }
+            _ => {}
+        }
+        let checked = params.check()?;
+        let n = self.layout.n_state;
+        let place = match kind {
+            LearnerKind::Td => {
+                let group = match self.td.iter().position(|g| {
+                    g.termination == question.termination && g.lambda == checked.lambda()
+                }) {
+                    Some(g) => g,
+                    None => {
+                        self.td.push(TdGroup::new(
+                            n,
+                            question.termination.clone(),
+                            checked.lambda(),
+                        ));
+                        self.td.len() - 1
+                    }
+                };
+                let column = self.td[group].push(question.cumulant, checked.alpha());
+                Place::Td { group, column }
+            }
+            _ => {
+                let key = GtdKey {
+                    termination: question.termination,
+                    lambda: checked.lambda(),
+                    policy: question.policy,
+                    beta_0: rupee.map(|(_, beta_0)| beta_0),
+                };
+                let group = match self.gtd.iter().position(|g| g.key == key) {
+                    Some(g) => g,
+                    None => {
+                        let policy = match self.policies.iter().position(|p| *p == key.policy) {
+                            Some(p) => p,
+                            None => {
+                                self.policies.push(key.policy.clone());
+                                self.policies.len() - 1
+                            }
+                        };
+                        self.gtd.push(GtdGroup::new(n, key));
+                        self.gtd_policy.push(policy);
+                        self.gtd.len() - 1
+                    }
+                };
+                let column = self.gtd[group].push(GtdDemon {
+                    cumulant: question.cumulant,
+                    alpha: checked.alpha(),
+                    alpha_h: checked.alpha_h(),
+                    alpha_hat: rupee.map(|(alpha_hat, _)| alpha_hat),
+                });
+                Place::Gtd { group, column }
+            }
+        };
+        let id = DemonId(self.slots.len());
+        self.slots.push(Slot {
+            name: name.clone(),
+            place,
+        });
+        self.by_name.insert(name, id);
+        Ok(id)
+    }
+
+    /// Learns from one tick of the stream.
+    pub fn step(&mut self, step: &Step<'_>) -> Result<(), HordeError> {
+        let n_state = self.layout.n_state;
+        if step.x_t.len() != n_state || step.x_tp1.len() != n_state {
+            return Err(HordeError::DimensionMismatch(format!(
+                "feature vectors of length {} and {}, the fast Horde expects {n_state}",
+                step.x_t.len(),
+                step.x_tp1.len(),
+            )));
+        }
+        if step.a_t >= self.layout.n_actions {
+            return Err(HordeError::InvalidAction {
+                action: step.a_t,
+                n_actions: self.layout.n_actions,
+            });
+        }
+        if let Some(last) = &self.last_x_tp1
+            && last != step.x_t
+        {
+            return Err(HordeError::DimensionMismatch(
+                "the fast Horde needs a contiguous stream: x_t must be the previous x_tp1".into(),
+            ));
+        }
+        self.tick += 1;
+        let signals_tp1 = Signals {
+            channels: step.obs_tp1,
+            features: step.x_tp1,
+            predictions: &[],
+        };
+        let (tick, parallel, layout) = (self.tick, self.parallel, self.layout);
+        // ρ_t once per distinct target policy.
+        let rho: Vec<f64> = self
+            .policies
+            .par_iter()
+            .map(|p| match p {
+                TargetPolicy::Behaviour => 1.0,
+                TargetPolicy::Constant(a) => {
+                    if *a == step.a_t {
+                        1.0 / step.mu_t
+                    } else {
+                        0.0
+                    }
+                }
+                TargetPolicy::Gibbs(g) => g.probabilities(step.x_t, layout)[step.a_t] / step.mu_t,
+                TargetPolicy::Greedy(_) => unreachable!("the fast path takes no greedy targets"),
+            })
+            .collect();
+        let gtd_policy = &self.gtd_policy;
+        if parallel {
+            self.td
+                .par_iter_mut()
+                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
+            self.gtd
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, g)| g.tick(step, &signals_tp1, rho[gtd_policy[k]], tick, parallel));
+        } else {
+            self.td
+                .iter_mut()
+                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
+            self.gtd
+                .iter_mut()
+                .enumerate()
+                .for_each(|(k, g)| g.tick(step, &signals_tp1, rho[gtd_policy[k]], tick, parallel));
+        }
+        match &mut self.last_x_tp1 {
+            Some(last) => last.clone_from(step.x_tp1),
+            None => self.last_x_tp1 = Some(step.x_tp1.clone()),
+        }
+        Ok(())
+    }
+
+    /// Number of demons.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// True when there are no demons.
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Number of trace groups.
+    pub fn groups(&self) -> usize {
+        self.td.len() + self.gtd.len()
+    }
+
+    /// A demon's id by name.
+    pub fn id(&self, name: &str) -> Option<DemonId> {
+        self.by_name.get(name).copied()
+    }
+
+    /// A demon's name.
+    pub fn name(&self, id: DemonId) -> &str {
+        &self.slots[id.0].name
+    }
+
+    /// A demon's prediction at the latest observation (NaN once diverged).
+    pub fn prediction(&self, id: DemonId) -> f64 {
+        match self.slots[id.0].place {
+            Place::Td { group, column } => self.td[group].prediction(column),
+            Place::Gtd { group, column } => self.gtd[group].prediction(column),
+        }
+    }
+
+    /// Every demon's prediction, in id order.
+    pub fn predictions(&self) -> Vec<f64> {
+        (0..self.len())
+            .map(|i| self.prediction(DemonId(i)))
+            .collect()
+    }
+
+    /// A demon's RUPEE_vec estimate, when monitored.
+    pub fn rupee(&self, id: DemonId) -> Option<f64> {
+        match self.slots[id.0].place {
+            Place::Td { .. } => None,
+            Place::Gtd { group, column } => self.gtd[group].rupee(column),
+        }
+    }
+
+    /// A demon's status.
+    pub fn status(&self, id: DemonId) -> &DemonStatus {
+        match self.slots[id.0].place {
+            Place::Td { group, column } => self.td[group].status(column),
+            Place::Gtd { group, column } => self.gtd[group].status(column),
+        }
+    }
+
+    /// The demons that have diverged.
+    pub fn diverged(&self) -> impl Iterator<Item = DemonId> + '_ {
+        (0..self.len())
+            .map(DemonId)
+            .filter(|&id| *self.status(id) != DemonStatus::Learning)
+    }
+
+    /// A demon's weights, made explicit (O(n)).
+    pub fn weights(&self, id: DemonId) -> Vec<f64> {
+        match self.slots[id.0].place {
+            Place::Td { group, column } => self.td[group].weights(column),
+            Place::Gtd { group, column } => self.gtd[group].weights(column),
+        }
+    }
+
+    /// Negates every demon's primary weights.
+    pub fn negate_weights(&mut self) {
+        self.td.iter_mut().for_each(TdGroup::negate_weights);
+        self.gtd.iter_mut().for_each(GtdGroup::negate_weights);
+    }
+
+    /// Bytes of learning state held (weights, traces, per-demon scalars).
+    pub fn state_bytes(&self) -> usize {
+        self.td.iter().map(TdGroup::state_bytes).sum::<usize>()
+            + self.gtd.iter().map(GtdGroup::state_bytes).sum::<usize>()
+    }
+}
