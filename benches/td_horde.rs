@@ -35,8 +35,8 @@ fn bench(c: &mut Criterion) {
                         x_tp1: &ticks[t + 1].x,
                         obs_t: &ticks[t].obs,
                         obs_tp1: &ticks[t + 1].obs,
-                        a_t: 0,
-                        mu_t: 1.0,
+                        a_t: ticks[t].action,
+                        mu_t: 1.0 / 7.0,
                     })
                     .expect("a valid step");
                 t += 1;

@@ -5,7 +5,14 @@
 //! random non-bias features (the thesis's 2160 = (53 + 487) × 4).
 //!
 //! The stream is synthetic but shaped like the robot's: readings drift, so most tiles stay
-//! active from one tick to the next, as they do when a robot moves at 10 Hz.
+//! active from one tick to the next, as they do when a robot moves at 10 Hz. Actions are drawn
+//! uniformly from the Critterbot's 7 (so `μ = 1/7`).
+//!
+//! The off-policy workload is thesis §8.4.3's: 300 random Gibbs target policies (50 random
+//! N(0,1) parameters each, over the 7 × 6065 state-action features), and demons that combine a
+//! policy, a sensor and γ ∈ {0, 0.5, 0.8, 0.95} at random, each combination once, learned by
+//! GTD(λ) with λ = 0.9, α = (1 − λ)·0.05/‖x‖₁, α_h = 0.001 α, and monitored by RUPEE_vec with
+//! α_ĥ = 5α and β₀ = (1 − λ)·0.05/100.
 
 use std::time::Instant;
 
@@ -16,12 +23,22 @@ use serde::{Deserialize, Serialize};
 use crate::horde::fast::FastHorde;
 use crate::horde::features::{self, ChannelRange, FeatureFunction};
 use crate::horde::{
-    Cumulant, DemonSet, HordeError, LearnerKind, LearnerParams, Question, SparseVec, Step,
-    StepSize, Termination,
+    Cumulant, DemonSet, GibbsPolicy, HordeError, LearnerKind, LearnerParams, Question, RupeeVec,
+    SparseVec, Step, StepSize, TargetPolicy, Termination,
 };
 
 /// The four nexting time scales (0.1, 0.5, 2 and 8 s at 10 Hz).
 pub const NEXTING_GAMMAS: [f64; 4] = [0.0, 0.8, 0.95, 0.9875];
+
+/// Which work to measure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Workload {
+    /// On-policy TD(λ) nexting demons.
+    NextingTd,
+    /// Off-policy GTD(λ) demons on 300 Gibbs policies, with RUPEE_vec.
+    GibbsGtdRupee,
+}
 
 /// Which implementation to measure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -38,7 +55,12 @@ pub enum Implementation {
 pub struct Tick {
     pub obs: Vec<f64>,
     pub x: SparseVec,
+    /// The action taken from this observation, uniformly random.
+    pub action: usize,
 }
+
+/// Number of Critterbot actions in the benchmarks (`μ = 1/7`).
+pub const ACTIONS: usize = 7;
 
 /// A synthetic nexting stream of `len` ticks.
 pub fn nexting_stream(seed: u64, len: usize) -> Result<(FeatureFunction, Vec<Tick>), HordeError> {
@@ -61,6 +83,7 @@ pub fn nexting_stream(seed: u64, len: usize) -> Result<(FeatureFunction, Vec<Tic
         ticks.push(Tick {
             obs: obs.clone(),
             x,
+            action: rng.random_range(0..ACTIONS),
         });
     }
     Ok((tiles, ticks))
@@ -104,6 +127,59 @@ pub fn nexting_questions(
     out
 }
 
+/// `demons` distinct (Gibbs policy, sensor, γ) questions over `policies` random policies with 50
+/// N(0,1) parameters each (thesis §8.4.3). Panics if more demons are asked for than there are
+/// combinations (`policies × 53 × 4`).
+pub fn gibbs_questions(
+    demons: usize,
+    n: usize,
+    policies: usize,
+    seed: u64,
+) -> Vec<(String, Question)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let normal = rand_distr::StandardNormal;
+    let thetas: Vec<TargetPolicy> = (0..policies)
+        .map(|_| {
+            let mut theta: Vec<(usize, f64)> = Vec::with_capacity(50);
+            while theta.len() < 50 {
+                let i = rng.random_range(0..n * ACTIONS);
+                if theta.iter().all(|&(j, _)| j != i) {
+                    theta.push((i, rng.sample::<f64, _>(normal)));
+                }
+            }
+            TargetPolicy::Gibbs(GibbsPolicy {
+                theta: SparseVec::from_pairs(n * ACTIONS, theta).expect("distinct indices below n"),
+            })
+        })
+        .collect();
+    let gammas = [0.0, 0.5, 0.8, 0.95];
+    let sensors = features::CRITTERBOT_CHANNELS.len();
+    assert!(
+        demons <= policies * sensors * gammas.len(),
+        "not that many distinct demons"
+    );
+    let mut seen = std::collections::HashSet::new();
+    let mut out = Vec::with_capacity(demons);
+    while out.len() < demons {
+        let (p, c, g) = (
+            rng.random_range(0..policies),
+            rng.random_range(0..sensors),
+            rng.random_range(0..gammas.len()),
+        );
+        if seen.insert((p, c, g)) {
+            out.push((
+                format!("π{p} {} γ={}", features::CRITTERBOT_CHANNELS[c], gammas[g]),
+                Question {
+                    cumulant: Cumulant::Channel(c),
+                    termination: Termination::constant(gammas[g]).expect("valid γ"),
+                    policy: thetas[p].clone(),
+                },
+            ));
+        }
+    }
+    out
+}
+
 /// The thesis's nexting learner parameters: λ = 0.9, α = 0.1/‖x‖₁.
 pub fn nexting_params() -> LearnerParams {
     LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9)
@@ -116,6 +192,50 @@ pub enum Horde {
 }
 
 impl Horde {
+    /// `demons` demons of `workload` over `n` features.
+    pub fn build(
+        workload: Workload,
+        implementation: Implementation,
+        demons: usize,
+        n: usize,
+    ) -> Result<Self, HordeError> {
+        match workload {
+            Workload::NextingTd => Self::nexting(implementation, demons, n),
+            Workload::GibbsGtdRupee => Self::gibbs(implementation, demons, n),
+        }
+    }
+
+    /// `demons` off-policy GTD(λ) demons with RUPEE_vec on 300 Gibbs policies.
+    pub fn gibbs(
+        implementation: Implementation,
+        demons: usize,
+        n: usize,
+    ) -> Result<Self, HordeError> {
+        let lambda = 0.9;
+        let alpha = StepSize::PerActiveFeature((1.0 - lambda) * 0.05);
+        let params = LearnerParams::new(alpha, lambda)
+            .with_alpha_h(StepSize::PerActiveFeature((1.0 - lambda) * 0.05 * 0.001));
+        let (alpha_hat, beta_0) = (alpha.scaled(5.0), (1.0 - lambda) * 0.05 / 100.0);
+        let questions = gibbs_questions(demons, n, 300, 11);
+        Ok(match implementation {
+            Implementation::Reference => {
+                let mut set = DemonSet::new(n, ACTIONS);
+                for (name, q) in questions {
+                    let id = set.add(name, q, LearnerKind::Gtd, &params)?;
+                    set.monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?;
+                }
+                Horde::Reference(set)
+            }
+            Implementation::Fast => {
+                let mut set = FastHorde::new(n, ACTIONS);
+                for (name, q) in questions {
+                    set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
+                }
+                Horde::Fast(set)
+            }
+        })
+    }
+
     /// `demons` nexting demons over `n` features.
     pub fn nexting(
         implementation: Implementation,
@@ -162,6 +282,7 @@ impl Horde {
 /// What one measurement found.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Measurement {
+    pub workload: Workload,
     pub implementation: Implementation,
     pub demons: usize,
     pub ticks_measured: usize,
@@ -173,9 +294,10 @@ pub struct Measurement {
     pub peak_rss_bytes: Option<u64>,
 }
 
-/// Measures `implementation` on `demons` nexting demons: `warmup` ticks, then ticks until at
+/// Measures `implementation` on `demons` demons of `workload`: `warmup` ticks, then ticks until at
 /// least `min_ticks` and `min_seconds` are done (at most `max_ticks`); reports the median.
 pub fn measure(
+    workload: Workload,
     implementation: Implementation,
     demons: usize,
     warmup: usize,
@@ -185,14 +307,14 @@ pub fn measure(
 ) -> Result<Measurement, HordeError> {
     let stream_len = warmup + max_ticks + 1;
     let (tiles, ticks) = nexting_stream(3, stream_len)?;
-    let mut horde = Horde::nexting(implementation, demons, tiles.n())?;
+    let mut horde = Horde::build(workload, implementation, demons, tiles.n())?;
     let step = |t: usize| Step {
         x_t: &ticks[t].x,
         x_tp1: &ticks[t + 1].x,
         obs_t: &ticks[t].obs,
         obs_tp1: &ticks[t + 1].obs,
-        a_t: 0,
-        mu_t: 1.0,
+        a_t: ticks[t].action,
+        mu_t: 1.0 / ACTIONS as f64,
     };
     for t in 0..warmup {
         horde.step(&step(t))?;
@@ -210,6 +332,7 @@ pub fn measure(
     }
     let median = median(&mut times);
     Ok(Measurement {
+        workload,
         implementation,
         demons,
         ticks_measured: times.len(),

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
-use horde_twin::bench::{self as workload, Implementation, Measurement};
+use horde_twin::bench::{self as workload, Implementation, Measurement, Workload};
 use horde_twin::horde::LearnerKind;
 use horde_twin::horde::features::{self, ChannelRange};
 
@@ -43,7 +43,12 @@ struct BenchArgs {
     /// Measure each configuration for at least this many seconds.
     #[arg(long, default_value_t = 3.0)]
     seconds: f64,
-    /// Skip the reference above this many demons (it needs about 100 kB per demon).
+    /// Numbers of GTD(λ) + RUPEE_vec demons on 300 Gibbs policies to measure, comma-separated
+    /// (empty to skip).
+    #[arg(long, value_delimiter = ',', default_values_t = [2500, 30000])]
+    gtd_demons: Vec<usize>,
+    /// Skip the reference above this many demons (it needs 100 kB per TD(λ) demon, 240 kB per
+    /// GTD(λ) + RUPEE demon).
     #[arg(long, default_value_t = 90000)]
     reference_up_to: usize,
     /// Internal: measure one configuration and print it as JSON.
@@ -110,50 +115,23 @@ fn list(what: Option<&str>) -> Result<ExitCode> {
 
 fn bench(args: &BenchArgs) -> Result<ExitCode> {
     if let Some(which) = &args.worker {
-        let implementation = match which.as_str() {
-            "reference" => Implementation::Reference,
-            "fast" => Implementation::Fast,
-            other => anyhow::bail!("unknown implementation `{other}`"),
-        };
-        let demons = *args.demons.first().context("--worker needs --demons N")?;
-        let (warmup, min_ticks, max_ticks) = match implementation {
-            Implementation::Reference => (3, 5, 200),
-            Implementation::Fast => (300, 30, 5000),
-        };
-        let m = workload::measure(
-            implementation,
-            demons,
-            warmup,
-            min_ticks,
-            max_ticks,
-            args.seconds,
-        )?;
-        println!("{}", serde_json::to_string(&m)?);
-        return Ok(ExitCode::SUCCESS);
+        return bench_worker(which, args);
     }
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    println!(
-        "nexting-shaped TD(λ): 6065 features, 457 active, λ = 0.9, γ ∈ {{0, 0.8, 0.95, 0.9875}}, {threads} threads"
-    );
-    println!(
-        "{:>7}  {:>10} {:>14} {:>10}  {:>10} {:>14} {:>10}  {:>7}",
-        "demons", "ref ms", "ref upd/s", "ref peak", "fast ms", "fast upd/s", "fast peak", "ratio"
-    );
     let exe = std::env::current_exe()?;
-    let run_worker = |implementation: &str, demons: usize| -> Result<Measurement> {
+    let run_worker = |workload: &str, implementation: &str, demons: usize| -> Result<Measurement> {
         let out = std::process::Command::new(&exe)
+            .args(["bench", "--worker", &format!("{workload}/{implementation}")])
             .args([
-                "bench",
-                "--worker",
-                implementation,
                 "--demons",
                 &demons.to_string(),
+                "--seconds",
+                &args.seconds.to_string(),
             ])
-            .args(["--seconds", &args.seconds.to_string()])
             .output()?;
         anyhow::ensure!(
             out.status.success(),
-            "the {implementation} measurement of {demons} demons failed: {}",
+            "the {implementation} measurement of {demons} {workload} demons failed: {}",
             String::from_utf8_lossy(&out.stderr)
         );
         Ok(serde_json::from_slice(&out.stdout)?)
@@ -163,26 +141,55 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
             format!("{:.2} GiB", b as f64 / (1u64 << 30) as f64)
         })
     };
-    for &demons in &args.demons {
-        let reference = (demons <= args.reference_up_to)
-            .then(|| run_worker("reference", demons))
-            .transpose()?;
-        let fast = run_worker("fast", demons)?;
-        let (r_ms, r_ups, r_peak, ratio) = match &reference {
-            Some(r) => (
-                format!("{:.2}", r.median_ms_per_tick),
-                format!("{:.3e}", r.demon_updates_per_second),
-                gib(r),
-                format!("{:.1}x", r.median_ms_per_tick / fast.median_ms_per_tick),
-            ),
-            None => ("-".into(), "-".into(), "-".into(), "-".into()),
-        };
+    let sections = [
+        (
+            "td",
+            &args.demons,
+            "nexting-shaped TD(λ): 6065 features, 457 active, λ = 0.9, γ ∈ {0, 0.8, 0.95, 0.9875}",
+        ),
+        (
+            "gtd",
+            &args.gtd_demons,
+            "GTD(λ) + RUPEE_vec, 300 Gibbs target policies, γ ∈ {0, 0.5, 0.8, 0.95}, μ = 1/7",
+        ),
+    ];
+    for (workload, sizes, title) in sections {
+        if sizes.is_empty() {
+            continue;
+        }
+        println!("{title}; {threads} threads");
         println!(
-            "{demons:>7}  {r_ms:>10} {r_ups:>14} {r_peak:>10}  {:>10.2} {:>14.3e} {:>10}  {ratio:>7}",
-            fast.median_ms_per_tick,
-            fast.demon_updates_per_second,
-            gib(&fast),
+            "{:>7}  {:>10} {:>14} {:>10}  {:>10} {:>14} {:>10}  {:>7}",
+            "demons",
+            "ref ms",
+            "ref upd/s",
+            "ref peak",
+            "fast ms",
+            "fast upd/s",
+            "fast peak",
+            "ratio"
         );
+        for &demons in sizes.iter() {
+            let reference = (demons <= args.reference_up_to)
+                .then(|| run_worker(workload, "reference", demons))
+                .transpose()?;
+            let fast = run_worker(workload, "fast", demons)?;
+            let (r_ms, r_ups, r_peak, ratio) = match &reference {
+                Some(r) => (
+                    format!("{:.2}", r.median_ms_per_tick),
+                    format!("{:.3e}", r.demon_updates_per_second),
+                    gib(r),
+                    format!("{:.1}x", r.median_ms_per_tick / fast.median_ms_per_tick),
+                ),
+                None => ("-".into(), "-".into(), "-".into(), "-".into()),
+            };
+            println!(
+                "{demons:>7}  {r_ms:>10} {r_ups:>14} {r_peak:>10}  {:>10.2} {:>14.3e} {:>10}  {ratio:>7}",
+                fast.median_ms_per_tick,
+                fast.demon_updates_per_second,
+                gib(&fast),
+            );
+        }
     }
     println!(
         "(median over the measured ticks; peak = the measuring process's peak resident memory)"
@@ -192,12 +199,47 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
         "memory bandwidth, random 256-byte rows read and written back over 1 GiB: {:.1} GB/s",
         bandwidth / 1e9
     );
-    println!(
-        "the fast path moves at least 2 × 457 × 4 bytes per demon per tick (its active rows, read \
-         and written back): {:.0} MB per tick at {} demons, {:.1} ms at that bandwidth",
-        2.0 * 457.0 * 4.0 * *args.demons.iter().max().unwrap_or(&0) as f64 / 1e6,
-        args.demons.iter().max().unwrap_or(&0),
-        2.0 * 457.0 * 4.0 * *args.demons.iter().max().unwrap_or(&0) as f64 / bandwidth * 1e3
-    );
+    if let Some(&most) = args.demons.iter().max() {
+        let bytes = 2.0 * 457.0 * 4.0 * most as f64;
+        println!(
+            "a fast TD(λ) tick moves at least 2 × 457 × 4 bytes per demon (its active rows, read \
+             and written back): {:.0} MB at {most} demons, {:.1} ms at that bandwidth",
+            bytes / 1e6,
+            bytes / bandwidth * 1e3
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Measures one configuration, `WORKLOAD/IMPLEMENTATION`, and prints it as JSON.
+fn bench_worker(which: &str, args: &BenchArgs) -> Result<ExitCode> {
+    let (workload, implementation) = which
+        .split_once('/')
+        .context("--worker takes WORKLOAD/IMPLEMENTATION")?;
+    let workload = match workload {
+        "td" => Workload::NextingTd,
+        "gtd" => Workload::GibbsGtdRupee,
+        other => anyhow::bail!("unknown workload `{other}`"),
+    };
+    let implementation = match implementation {
+        "reference" => Implementation::Reference,
+        "fast" => Implementation::Fast,
+        other => anyhow::bail!("unknown implementation `{other}`"),
+    };
+    let demons = *args.demons.first().context("--worker needs --demons N")?;
+    let (warmup, min_ticks, max_ticks) = match implementation {
+        Implementation::Reference => (3, 5, 200),
+        Implementation::Fast => (300, 30, 5000),
+    };
+    let m = workload::measure(
+        workload,
+        implementation,
+        demons,
+        warmup,
+        min_ticks,
+        max_ticks,
+        args.seconds,
+    )?;
+    println!("{}", serde_json::to_string(&m)?);
     Ok(ExitCode::SUCCESS)
 }

@@ -47,6 +47,41 @@
 //! fold followed by `ê ← 0` over the old support: the trace restarts from `x_t` exactly, with no
 //! division by zero.
 //!
+//! # GTD(λ), and RUPEE_vec, the same way
+//!
+//! GTD(λ) demons that share features, termination, λ *and target policy* also share their
+//! importance ratio `ρ_t`, hence their trace `e_t = ρ_t (γ_t λ e_{t−1} + x_t)`. Each demon has
+//! `w`, `h` and, with RUPEE_vec, `ĥ` and `d̄`; each is stored lazily as in (1), `y = S + ê·Y`:
+//! ```text
+//! δ   = Z' + γ' wᵀx' − wᵀx
+//! w  ← w + α δ e − α γ'(1−λ)(eᵀh) x'     D ← D + αδc;    S_w −= αγ'(1−λ)(eᵀh)·x' on rows of x'
+//! h  ← h + α_h δ e − α_h (hᵀx) x         G ← G + α_hδc;  S_h −= α_h(hᵀx)·x on rows of x
+//! ĥ  ← ĥ + α_ĥ δ e − α_ĥ (ĥᵀx) x          (the same, with α_ĥ)
+//! d̄  ← (1−β) d̄ + β δ e                   d̄ = σ d̃, σ ← (1−β)σ, F ← F + βδc/σ
+//! ```
+//! The correction needs `eᵀh = c · êᵀh`, a dense dot product — unless it is kept as a running
+//! scalar `r = êᵀh` per demon, with the shared `q = ‖ê‖²` and `êᵀx_t`:
+//! * `h ← h + a ê` (the lazy part, `a = α_h δ c`) adds `a q` to `r`;
+//! * `h_j ← h_j − k x_j` on the rows of `x_t` subtracts `k (êᵀx_t)`;
+//! * `ê_j ← ê_j + Δ_j` (a feature joins the trace) adds `Δ_j h_j`, read on the row being
+//!   updated anyway;
+//! * a decay of `c` leaves `r` alone; a renormalisation `ê ← cê` scales it by `c`.
+//!
+//! RUPEE_vec's estimate `sqrt(|ĥᵀd̄|)` is kept the same way: with `K̃ = ĥᵀd̃`, `r̂ = êᵀĥ`,
+//! `ẽ = êᵀd̃` and the sparse products `ĥᵀx_t`, `d̃ᵀx_t` (carried from the previous tick), the
+//! update `ĥ' = ĥ + aê − kx`, `d̃' = d̃ + bê` gives exactly
+//! `K̃' = K̃ + b r̂ + a ẽ + a b q − k (d̃ᵀx) − k b (êᵀx)`, and RUPEE = `sqrt(|σ K̃|)`.
+//!
+//! **ρ, including ρ = 0.** The trace is advanced to `γ_{t+1}λ e_t + x_{t+1}` at the end of tick
+//! `t` (when `x_{t+1}` and `γ_{t+1}` are known) and multiplied by `ρ_{t+1}` — only a change of
+//! `c` — when the action is known. `ρ = 0` makes `c = 0`: nothing divides by it, the lazy
+//! updates of that tick are zero, and the advance is a reset.
+//!
+//! **Resynchronisation.** Every fold recomputes `r`, `r̂` and `ẽ` exactly from the rows it
+//! touches; `wᵀx`, `hᵀx`, `ĥᵀx`, `d̃ᵀx` are recomputed exactly every tick; `σ` is renormalised
+//! into `d̃` when it falls below 10⁻⁶. `K̃` alone is only ever updated incrementally (an exact
+//! recomputation would be a dense pass); its rounding is that of a sum of a few terms a tick.
+//!
 //! # Why `f32` for `U` is enough
 //!
 //! `U` holds the bulk of the state (`n × demons` numbers: 2.2 GB for 90 000 nexting demons in
