@@ -20,7 +20,8 @@ use rayon::prelude::*;
 
 use super::learners::greedy_probabilities;
 use super::{
-    Cumulant, DemonId, HordeError, Learner, LearnerKind, LearnerParams, Question, RupeeVec,
+    CheckedParams, Cumulant, DemonId, HordeError, Learner, LearnerKind, LearnerParams, Question,
+    RupeeVec,
     Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition, Ude,
 };
 
@@ -186,62 +187,16 @@ impl DemonSet {
     ) -> Result<DemonId, HordeError> {
         let name = name.into();
         let id = DemonId(self.demons.len());
-        let invalid = |message: String| HordeError::InvalidDemon {
-            name: name.clone(),
-            message,
-        };
-        if self.by_name.contains_key(&name) {
-            return Err(invalid("a demon of this name already exists".into()));
-        }
-        let checked = params.check()?;
-        for r in question.cumulant.referenced_demons() {
-            if r.0 >= self.demons.len() {
-                return Err(invalid(format!(
-                    "its cumulant reads demon #{} which does not exist (yet)",
-                    r.0
-                )));
-            }
-        }
-        match &question.policy {
-            TargetPolicy::Constant(a) if *a >= self.layout.n_actions => {
-                return Err(HordeError::InvalidAction {
-                    action: *a,
-                    n_actions: self.layout.n_actions,
-                });
-            }
-            TargetPolicy::Gibbs(g) if g.theta.len() != self.layout.n() => {
-                return Err(invalid(format!(
-                    "its Gibbs policy has {} parameters, the state-action space {}",
-                    g.theta.len(),
-                    self.layout.n()
-                )));
-            }
-            TargetPolicy::Greedy(target) => {
-                let own = *target == id;
-                if own != (kind == LearnerKind::GreedyGq) {
-                    return Err(invalid(
-                        "a Greedy-GQ(λ) demon, and only it, is greedy in its own q̂".into(),
-                    ));
-                }
-                if !own
-                    && self
-                        .demons
-                        .get(target.0)
-                        .is_none_or(|d| !d.kind.uses_state_action_features())
-                {
-                    return Err(invalid(format!(
-                        "its target policy is greedy in demon #{}, which is not a control demon",
-                        target.0
-                    )));
-                }
-            }
-            TargetPolicy::Behaviour if kind.uses_state_action_features() => {
-                return Err(invalid(format!(
-                    "{kind} needs a target policy other than the behaviour"
-                )));
-            }
-            _ => {}
-        }
+        let checked = check_demon(
+            self.layout,
+            id,
+            &name,
+            self.by_name.contains_key(&name),
+            &question,
+            kind,
+            params,
+            |j| self.demons.get(j.0).map(|d| d.kind),
+        )?;
         let n = if kind.uses_state_action_features() {
             self.layout.n()
         } else {
@@ -528,6 +483,75 @@ impl DemonSet {
                 .collect()
         }
     }
+}
+
+/// Checks one demon before it joins a Horde: a fresh name, valid parameters, references to
+/// demons that exist, and a target policy that suits the learner (GQ(λ) needs a non-behaviour
+/// target; Greedy-GQ(λ), and only it, is greedy in its own q̂; other greedy targets name a
+/// control demon). `kind_of` tells the kind of an existing demon.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn check_demon(
+    layout: StateActionLayout,
+    id: DemonId,
+    name: &str,
+    name_taken: bool,
+    question: &Question,
+    kind: LearnerKind,
+    params: &LearnerParams,
+    kind_of: impl Fn(DemonId) -> Option<LearnerKind>,
+) -> Result<CheckedParams, HordeError> {
+    let invalid = |message: String| HordeError::InvalidDemon {
+        name: name.to_owned(),
+        message,
+    };
+    if name_taken {
+        return Err(invalid("a demon of this name already exists".into()));
+    }
+    let checked = params.check()?;
+    for r in question.cumulant.referenced_demons() {
+        if r.0 >= id.0 {
+            return Err(invalid(format!(
+                "its cumulant reads demon #{} which does not exist (yet)",
+                r.0
+            )));
+        }
+    }
+    match &question.policy {
+        TargetPolicy::Constant(a) if *a >= layout.n_actions => {
+            return Err(HordeError::InvalidAction {
+                action: *a,
+                n_actions: layout.n_actions,
+            });
+        }
+        TargetPolicy::Gibbs(g) if g.theta.len() != layout.n() => {
+            return Err(invalid(format!(
+                "its Gibbs policy has {} parameters, the state-action space {}",
+                g.theta.len(),
+                layout.n()
+            )));
+        }
+        TargetPolicy::Greedy(target) => {
+            let own = *target == id;
+            if own != (kind == LearnerKind::GreedyGq) {
+                return Err(invalid(
+                    "a Greedy-GQ(λ) demon, and only it, is greedy in its own q̂".into(),
+                ));
+            }
+            if !own && kind_of(*target).is_none_or(|k| !k.uses_state_action_features()) {
+                return Err(invalid(format!(
+                    "its target policy is greedy in demon #{}, which is not a control demon",
+                    target.0
+                )));
+            }
+        }
+        TargetPolicy::Behaviour if kind.uses_state_action_features() => {
+            return Err(invalid(format!(
+                "{kind} needs a target policy other than the behaviour"
+            )));
+        }
+        _ => {}
+    }
+    Ok(checked)
 }
 
 fn update_demon(d: &mut Demon, s: &Shared, step: &Step<'_>, layout: StateActionLayout, tick: u64) {
