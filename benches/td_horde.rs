@@ -6,7 +6,7 @@
 //! Run with `cargo bench --bench td_horde`; criterion prints the time per tick.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use horde_twin::bench::{Horde, Implementation, nexting_stream};
+use horde_twin::bench::{BenchHorde, Implementation, nexting_stream};
 use horde_twin::horde::Step;
 
 const DEMONS: usize = 2160;
@@ -19,14 +19,15 @@ fn bench(c: &mut Criterion) {
         ("reference", Implementation::Reference),
         ("fast", Implementation::Fast),
     ] {
-        let mut horde = Horde::nexting(implementation, DEMONS, tiles.n()).expect("demons build");
+        let mut horde =
+            BenchHorde::nexting(implementation, DEMONS, tiles.n()).expect("demons build");
         let mut t = 0;
         group.bench_function(label, |b| {
             b.iter(|| {
                 // The fast Horde needs a contiguous stream: wrap around by restarting it.
                 if t + 1 == ticks.len() {
-                    horde =
-                        Horde::nexting(implementation, DEMONS, tiles.n()).expect("demons build");
+                    horde = BenchHorde::nexting(implementation, DEMONS, tiles.n())
+                        .expect("demons build");
                     t = 0;
                 }
                 horde

@@ -186,12 +186,12 @@ pub fn nexting_params() -> LearnerParams {
 }
 
 /// Either implementation behind one interface, for measuring.
-pub enum Horde {
+pub enum BenchHorde {
     Reference(DemonSet),
     Fast(FastHorde),
 }
 
-impl Horde {
+impl BenchHorde {
     /// `demons` demons of `workload` over `n` features.
     pub fn build(
         workload: Workload,
@@ -224,14 +224,14 @@ impl Horde {
                     let id = set.add(name, q, LearnerKind::Gtd, &params)?;
                     set.monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?;
                 }
-                Horde::Reference(set)
+                BenchHorde::Reference(set)
             }
             Implementation::Fast => {
                 let mut set = FastHorde::new(n, ACTIONS);
                 for (name, q) in questions {
                     set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
                 }
-                Horde::Fast(set)
+                BenchHorde::Fast(set)
             }
         })
     }
@@ -250,14 +250,14 @@ impl Horde {
                 for (name, q) in questions {
                     set.add(name, q, LearnerKind::Td, &params)?;
                 }
-                Horde::Reference(set)
+                BenchHorde::Reference(set)
             }
             Implementation::Fast => {
                 let mut set = FastHorde::new(n, 7);
                 for (name, q) in questions {
                     set.add(name, q, LearnerKind::Td, &params)?;
                 }
-                Horde::Fast(set)
+                BenchHorde::Fast(set)
             }
         })
     }
@@ -265,16 +265,16 @@ impl Horde {
     /// One tick.
     pub fn step(&mut self, step: &Step<'_>) -> Result<(), HordeError> {
         match self {
-            Horde::Reference(set) => set.step(step),
-            Horde::Fast(set) => set.step(step),
+            BenchHorde::Reference(set) => set.step(step),
+            BenchHorde::Fast(set) => set.step(step),
         }
     }
 
     /// The latest predictions.
     pub fn predictions(&self) -> Vec<f64> {
         match self {
-            Horde::Reference(set) => set.predictions(),
-            Horde::Fast(set) => set.predictions(),
+            BenchHorde::Reference(set) => set.predictions(),
+            BenchHorde::Fast(set) => set.predictions(),
         }
     }
 }
@@ -307,7 +307,7 @@ pub fn measure(
 ) -> Result<Measurement, HordeError> {
     let stream_len = warmup + max_ticks + 1;
     let (tiles, ticks) = nexting_stream(3, stream_len)?;
-    let mut horde = Horde::build(workload, implementation, demons, tiles.n())?;
+    let mut horde = BenchHorde::build(workload, implementation, demons, tiles.n())?;
     let step = |t: usize| Step {
         x_t: &ticks[t].x,
         x_tp1: &ticks[t + 1].x,

@@ -4,8 +4,9 @@
 
 use horde_twin::horde::learners::{Gtd, Td};
 use horde_twin::horde::{
-    Cumulant, DemonId, DemonSet, DemonStatus, Expression, Fault, GibbsPolicy, Learner, LearnerKind,
-    LearnerParams, Question, SparseVec, StepSize, TargetPolicy, Termination, Transition,
+    Cumulant, DemonId, DemonSet, DemonStatus, Expression, Fault, GibbsPolicy, Horde, Learner,
+    LearnerKind, LearnerParams, Question, SparseVec, StepSize, TargetPolicy, Termination,
+    Transition,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -52,6 +53,53 @@ fn gtd_params() -> LearnerParams {
 /// Greedy-GQ(λ) control demon with a prediction demon about its greedy policy.
 fn mixed_horde() -> DemonSet {
     let mut set = DemonSet::new(N, ACTIONS);
+    populate(&mut set);
+    set
+}
+
+/// What both `DemonSet` and `Horde` can be filled with.
+trait Adds {
+    fn add(&mut self, name: String, q: Question, kind: LearnerKind, p: &LearnerParams) -> DemonId;
+    fn add_control(
+        &mut self,
+        name: &str,
+        c: Cumulant,
+        t: Termination,
+        p: &LearnerParams,
+    ) -> DemonId;
+}
+
+impl Adds for DemonSet {
+    fn add(&mut self, name: String, q: Question, kind: LearnerKind, p: &LearnerParams) -> DemonId {
+        DemonSet::add(self, name, q, kind, p).unwrap()
+    }
+    fn add_control(
+        &mut self,
+        name: &str,
+        c: Cumulant,
+        t: Termination,
+        p: &LearnerParams,
+    ) -> DemonId {
+        DemonSet::add_control(self, name, c, t, p).unwrap()
+    }
+}
+
+impl Adds for Horde {
+    fn add(&mut self, name: String, q: Question, kind: LearnerKind, p: &LearnerParams) -> DemonId {
+        Horde::add(self, name, q, kind, p).unwrap()
+    }
+    fn add_control(
+        &mut self,
+        name: &str,
+        c: Cumulant,
+        t: Termination,
+        p: &LearnerParams,
+    ) -> DemonId {
+        Horde::add_control(self, name, c, t, p).unwrap()
+    }
+}
+
+fn populate(set: &mut dyn Adds) {
     let expr = |text: &str| Expression::over_channels(text, &CHANNELS).unwrap();
     for (c, name) in CHANNELS.iter().enumerate() {
         for gamma in [0.0, 0.8, 0.95] {
@@ -60,8 +108,7 @@ fn mixed_horde() -> DemonSet {
                 Question::on_policy(Cumulant::Channel(c), Termination::constant(gamma).unwrap()),
                 LearnerKind::Td,
                 &td_params(0.1),
-            )
-            .unwrap();
+            );
         }
     }
     for a in 0..ACTIONS {
@@ -74,8 +121,7 @@ fn mixed_horde() -> DemonSet {
             },
             LearnerKind::Gtd,
             &gtd_params(),
-        )
-        .unwrap();
+        );
     }
     let mut rng = ChaCha8Rng::seed_from_u64(99);
     let mut pairs = Vec::new();
@@ -86,7 +132,7 @@ fn mixed_horde() -> DemonSet {
     }
     let theta = SparseVec::from_pairs(N * ACTIONS, pairs).unwrap();
     set.add(
-        "gibbs",
+        "gibbs".into(),
         Question {
             cumulant: Cumulant::Expression(expr("abs(Light0 * MotorCurrent0)")),
             termination: Termination::constant(0.5).unwrap(),
@@ -94,30 +140,27 @@ fn mixed_horde() -> DemonSet {
         },
         LearnerKind::Htd,
         &gtd_params(),
-    )
-    .unwrap();
+    );
     set.add(
-        "imminence",
+        "imminence".into(),
         Question::on_policy(
             Cumulant::Outcome(Box::new(Cumulant::Constant(1.0))),
             Termination::event(expr("IRDistance0 > 0.9"), 0.0, 0.8).unwrap(),
         ),
         LearnerKind::TrueOnlineTd,
         &td_params(0.1),
-    )
-    .unwrap();
+    );
     set.add(
-        "compositional",
+        "compositional".into(),
         Question::on_policy(
             Cumulant::Prediction(DemonId(1)),
             Termination::constant(0.5).unwrap(),
         ),
         LearnerKind::Td,
         &td_params(0.1),
-    )
-    .unwrap();
+    );
     set.add(
-        "gq forward",
+        "gq forward".into(),
         Question {
             cumulant: Cumulant::Constant(1.0),
             termination: Termination::event(expr("Light0 > 0.7"), 0.0, 0.9).unwrap(),
@@ -125,18 +168,15 @@ fn mixed_horde() -> DemonSet {
         },
         LearnerKind::Gq,
         &gtd_params(),
-    )
-    .unwrap();
-    let control = set
-        .add_control(
-            "seek light",
-            Cumulant::Channel(0),
-            Termination::constant(0.9).unwrap(),
-            &LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.5),
-        )
-        .unwrap();
+    );
+    let control = set.add_control(
+        "seek light",
+        Cumulant::Channel(0),
+        Termination::constant(0.9).unwrap(),
+        &LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.5),
+    );
     set.add(
-        "current under the greedy policy",
+        "current under the greedy policy".into(),
         Question {
             cumulant: Cumulant::Channel(2),
             termination: Termination::constant(0.8).unwrap(),
@@ -144,9 +184,7 @@ fn mixed_horde() -> DemonSet {
         },
         LearnerKind::Gtd,
         &gtd_params(),
-    )
-    .unwrap();
-    set
+    );
 }
 
 fn run(set: &mut DemonSet, ticks: &[Tick]) -> Vec<Vec<f64>> {
@@ -397,4 +435,75 @@ fn monitors_follow_their_demon() {
     assert_eq!(demon.rupee(), Some(by_hand.value()));
     assert!(demon.rupee().unwrap() > 0.0);
     assert!(demon.ude().unwrap().is_finite());
+}
+
+#[test]
+fn the_horde_puts_what_it_can_on_the_fast_path_and_agrees_with_the_reference() {
+    let ticks = stream(6, 2000);
+    let mut fast = Horde::new(N, ACTIONS);
+    let mut reference = Horde::new(N, ACTIONS);
+    reference.set_fast(false);
+    populate(&mut fast);
+    populate(&mut reference);
+    for w in ticks.windows(2) {
+        let step = horde_twin::horde::Step {
+            x_t: &w[0].x,
+            x_tp1: &w[1].x,
+            obs_t: &w[0].obs,
+            obs_tp1: &w[1].obs,
+            a_t: w[0].action,
+            mu_t: 1.0 / ACTIONS as f64,
+        };
+        fast.step(&step).unwrap();
+        reference.step(&step).unwrap();
+    }
+    let by_name = |name: &str| fast.id(name).unwrap();
+    // On-policy TD(λ) and off-policy GTD(λ) go fast; the demon another one reads, the HTD(λ),
+    // true online TD(λ), GQ(λ) and control demons stay on the reference learners.
+    assert!(fast.is_fast(by_name("Light0/γ0")));
+    assert!(fast.is_fast(by_name("light under action 2")));
+    assert!(
+        !fast.is_fast(DemonId(1)),
+        "demon #1 is read by the compositional demon"
+    );
+    for name in [
+        "gibbs",
+        "imminence",
+        "gq forward",
+        "seek light",
+        "compositional",
+    ] {
+        assert!(!fast.is_fast(by_name(name)), "{name}");
+    }
+    assert!(!reference.is_fast(by_name("Light0/γ0")));
+    assert!(fast.diverged().is_empty() && reference.diverged().is_empty());
+    let worst = fast
+        .predictions()
+        .iter()
+        .zip(reference.predictions())
+        .map(|(f, r)| (f - r).abs() / (1.0 + r.abs()))
+        .fold(0.0, f64::max);
+    println!("largest |fast − reference| / (1 + |reference|) = {worst:.2e}");
+    for (k, (f, r)) in fast
+        .predictions()
+        .iter()
+        .zip(reference.predictions())
+        .enumerate()
+    {
+        assert!(
+            (f - r).abs() <= 1e-4 * (1.0 + r.abs()),
+            "{}: fast {f} vs reference {r}",
+            fast.name(DemonId(k))
+        );
+    }
+    assert!(
+        Horde::add(
+            &mut fast,
+            "late",
+            Question::on_policy(Cumulant::Channel(0), Termination::constant(0.5).unwrap()),
+            LearnerKind::Td,
+            &td_params(0.1)
+        )
+        .is_err()
+    );
 }

@@ -21,8 +21,7 @@ use rayon::prelude::*;
 use super::learners::greedy_probabilities;
 use super::{
     CheckedParams, Cumulant, DemonId, HordeError, Learner, LearnerKind, LearnerParams, Question,
-    RupeeVec,
-    Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition, Ude,
+    RupeeVec, Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition, Ude,
 };
 
 /// Why a demon stopped learning.

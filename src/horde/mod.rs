@@ -9,6 +9,7 @@
 mod demon_set;
 mod error;
 mod expr;
+mod hybrid;
 mod question;
 mod sparse;
 
@@ -22,6 +23,7 @@ pub mod measures;
 pub use demon_set::{Demon, DemonSet, DemonStatus, Fault, Step};
 pub use error::HordeError;
 pub use expr::Expression;
+pub use hybrid::Horde;
 pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
 pub use measures::{RupeeScalar, RupeeVec, Ude, UnbiasedEma};
 pub use question::{

@@ -87,13 +87,15 @@
 //! `U` holds the bulk of the state (`n × demons` numbers: 2.2 GB for 90 000 nexting demons in
 //! `f32`, 4.4 GB in `f64`) and the bandwidth of a tick is the bytes of the active rows, so `f32`
 //! halves both. All arithmetic is done in `f64`; `U` is rounded to `f32` only when a row is
-//! written (when its feature becomes active, and at folds), not at every tick as a dense update
-//! would, so the rounding error is that of the stored weights themselves: a relative error of
-//! about `2⁻²⁴ ≈ 6·10⁻⁸` per write. Because `c ≥ C_MIN = 10⁻³`, the terms of (1) are at most
-//! about `1/C_MIN` times the weight changes they carry, which bounds the cancellation error to
-//! about `10⁻⁴` of a step's change. `tests/fast_horde.rs` measures the agreement with the `f64`
-//! reference learners on thousands of ticks and states the tolerance. `ê`, `c` and `D` stay in
-//! `f64` (they are `n` and `demons` numbers, not `n × demons`).
+//! written (when its feature joins the trace, and at folds), with a relative error of about
+//! `2⁻²⁴ ≈ 6·10⁻⁸` of the stored value. The stored value is `w − ê D`, and between folds `ê`
+//! can reach `1/C_MIN` times the number of times the feature joined the trace, so each write
+//! rounds a number up to that many times larger than the weight: `C_MIN` trades the cost of
+//! folds against that amplification. With `C_MIN = 10⁻²` the measured agreement with the `f64`
+//! reference learners is a few `10⁻⁷`–`10⁻⁶` of the prediction's scale on thousands of ticks
+//! (`tests/fast_horde.rs` prints it; the tests hold it to `10⁻⁴`), even on streams whose
+//! features change every tick (`tests/horde.rs`); with `10⁻³` it was 5–7 times worse. `ê`, `c`
+//! and `D` stay in `f64` (they are `n` and `demons` numbers, not `n × demons`).
 
 mod gtd;
 mod horde;

@@ -9,7 +9,7 @@ use crate::horde::{Cumulant, DemonStatus, Fault, Signals, SparseVec, Step, StepS
 pub const BLOCK: usize = 64;
 
 /// The smallest trace scale `c` before the trace is renormalised (folded).
-pub const C_MIN: f64 = 1e-3;
+pub const C_MIN: f64 = 1e-2;
 
 /// A fold happens at least this often, even when `γλ` is close to 1.
 pub const MAX_TICKS_BETWEEN_FOLDS: u64 = 1000;

@@ -1,0 +1,329 @@
+//! [`Horde`]: the demon set a runner uses. Each demon goes to the fast path when it can
+//! ([`FastHorde::supports`]), and to the reference [`DemonSet`] otherwise — a demon whose
+//! prediction another question reads, a control demon, a GQ(λ) or HTD(λ) demon, a TD(λ) demon
+//! monitored by RUPEE or UDE. The placement is made at the first step, when every question is
+//! known; until then demons are only described and checked.
+
+use std::collections::HashMap;
+
+use super::demon_set::check_demon;
+use super::fast::FastHorde;
+use super::{
+    Cumulant, DemonId, DemonSet, DemonStatus, HordeError, LearnerKind, LearnerParams, Question,
+    RupeeVec, StateActionLayout, Step, StepSize, TargetPolicy, Ude,
+};
+
+/// A demon as added, before placement.
+#[derive(Clone, Debug)]
+struct Spec {
+    name: String,
+    question: Question,
+    kind: LearnerKind,
+    params: LearnerParams,
+    rupee: Option<(StepSize, f64)>,
+    ude: Option<(f64, f64)>,
+}
+
+/// Where a placed demon lives, by its id there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Place {
+    Fast(DemonId),
+    Reference(DemonId),
+}
+
+/// A Horde that learns each demon on the fastest path that can learn it exactly.
+#[derive(Debug)]
+pub struct Horde {
+    layout: StateActionLayout,
+    specs: Vec<Spec>,
+    by_name: HashMap<String, DemonId>,
+    places: Vec<Place>,
+    fast: FastHorde,
+    reference: DemonSet,
+    use_fast: bool,
+    parallel: bool,
+    started: bool,
+}
+
+impl Horde {
+    /// An empty Horde over `n_state` features and `n_actions` actions.
+    pub fn new(n_state: usize, n_actions: usize) -> Self {
+        Self {
+            layout: StateActionLayout {
+                n_state,
+                n_actions: n_actions.max(1),
+            },
+            specs: Vec::new(),
+            by_name: HashMap::new(),
+            places: Vec::new(),
+            fast: FastHorde::new(n_state, n_actions),
+            reference: DemonSet::new(n_state, n_actions),
+            use_fast: true,
+            parallel: true,
+            started: false,
+        }
+    }
+
+    /// Learns every demon with the reference learners (for checking and benchmarking).
+    pub fn set_fast(&mut self, use_fast: bool) {
+        self.use_fast = use_fast;
+    }
+
+    /// Updates demons one by one instead of in parallel (the same results, bit for bit).
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
+        self.fast.set_parallel(parallel);
+        self.reference.set_parallel(parallel);
+    }
+
+    /// Adds a prediction demon (checked now: name, parameters, references, target policy).
+    pub fn add(
+        &mut self,
+        name: impl Into<String>,
+        question: Question,
+        kind: LearnerKind,
+        params: &LearnerParams,
+    ) -> Result<DemonId, HordeError> {
+        let name = name.into();
+        if self.started {
+            return Err(HordeError::InvalidDemon {
+                name,
+                message: "demons must be added before the first step".into(),
+            });
+        }
+        let id = DemonId(self.specs.len());
+        check_demon(
+            self.layout,
+            id,
+            &name,
+            self.by_name.contains_key(&name),
+            &question,
+            kind,
+            params,
+            |j| self.specs.get(j.0).map(|s| s.kind),
+        )?;
+        self.by_name.insert(name.clone(), id);
+        self.specs.push(Spec {
+            name,
+            question,
+            kind,
+            params: *params,
+            rupee: None,
+            ude: None,
+        });
+        Ok(id)
+    }
+
+    /// Adds a control demon learned by Greedy-GQ(λ).
+    pub fn add_control(
+        &mut self,
+        name: impl Into<String>,
+        cumulant: Cumulant,
+        termination: super::Termination,
+        params: &LearnerParams,
+    ) -> Result<DemonId, HordeError> {
+        let id = DemonId(self.specs.len());
+        self.add(
+            name,
+            Question {
+                cumulant,
+                termination,
+                policy: TargetPolicy::Greedy(id),
+            },
+            LearnerKind::GreedyGq,
+            params,
+        )
+    }
+
+    /// Monitors a demon with RUPEE_vec (`α_ĥ`, `β₀`).
+    pub fn monitor_rupee(
+        &mut self,
+        id: DemonId,
+        alpha_hat: StepSize,
+        beta_0: f64,
+    ) -> Result<(), HordeError> {
+        RupeeVec::new(0, alpha_hat, beta_0)?;
+        self.specs[id.0].rupee = Some((alpha_hat, beta_0));
+        Ok(())
+    }
+
+    /// Monitors a demon with UDE (`β₀`, `ε`).
+    pub fn monitor_ude(
+        &mut self,
+        id: DemonId,
+        beta_0: f64,
+        epsilon: f64,
+    ) -> Result<(), HordeError> {
+        Ude::new(beta_0, epsilon)?;
+        self.specs[id.0].ude = Some((beta_0, epsilon));
+        Ok(())
+    }
+
+    /// Places every demon: fast where it can be learned fast, the reference set otherwise.
+    fn place(&mut self) -> Result<(), HordeError> {
+        let mut referenced = vec![false; self.specs.len()];
+        for s in &self.specs {
+            for r in s.question.cumulant.referenced_demons() {
+                referenced[r.0] = true;
+            }
+            if let TargetPolicy::Greedy(r) = s.question.policy {
+                referenced[r.0] = true;
+            }
+        }
+        // Reference ids of the demons placed there, to rewrite the references between them.
+        let mut reference_id = vec![None; self.specs.len()];
+        let mut places = Vec::with_capacity(self.specs.len());
+        for (k, s) in self.specs.iter().enumerate() {
+            let fast_ok = self.use_fast
+                && !referenced[k]
+                && FastHorde::supports(&s.question, s.kind)
+                && s.ude.is_none()
+                && (s.rupee.is_none() || s.kind == LearnerKind::Gtd);
+            if fast_ok {
+                let id = match s.rupee {
+                    Some((alpha_hat, beta_0)) => self.fast.add_with_rupee(
+                        s.name.clone(),
+                        s.question.clone(),
+                        &s.params,
+                        alpha_hat,
+                        beta_0,
+                    )?,
+                    None => self
+                        .fast
+                        .add(s.name.clone(), s.question.clone(), s.kind, &s.params)?,
+                };
+                places.push(Place::Fast(id));
+                continue;
+            }
+            let local = DemonId(self.reference.len());
+            reference_id[k] = Some(local);
+            let mut question = s.question.clone();
+            let remap = |id: DemonId| {
+                reference_id[id.0].expect("referenced demons are placed in the reference set")
+            };
+            question.cumulant = remap_cumulant(question.cumulant, &remap);
+            if let TargetPolicy::Greedy(r) = question.policy {
+                question.policy = TargetPolicy::Greedy(if r.0 == k { local } else { remap(r) });
+            }
+            let id = self
+                .reference
+                .add(s.name.clone(), question, s.kind, &s.params)?;
+            let n = self.reference.demon(id).learner().weights().len();
+            if let Some((alpha_hat, beta_0)) = s.rupee {
+                self.reference
+                    .monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?;
+            }
+            if let Some((beta_0, epsilon)) = s.ude {
+                self.reference.monitor_ude(id, Ude::new(beta_0, epsilon)?);
+            }
+            places.push(Place::Reference(id));
+        }
+        self.places = places;
+        Ok(())
+    }
+
+    /// Learns from one tick of the stream (contiguous: each `x_t` is the previous `x_tp1`).
+    pub fn step(&mut self, step: &Step<'_>) -> Result<(), HordeError> {
+        if !self.started {
+            self.place()?;
+            self.started = true;
+        }
+        if !self.fast.is_empty() {
+            self.fast.step(step)?;
+        }
+        if !self.reference.is_empty() {
+            self.reference.step(step)?;
+        }
+        Ok(())
+    }
+
+    /// Number of demons.
+    pub fn len(&self) -> usize {
+        self.specs.len()
+    }
+
+    /// True when there are no demons.
+    pub fn is_empty(&self) -> bool {
+        self.specs.is_empty()
+    }
+
+    /// A demon's id by name.
+    pub fn id(&self, name: &str) -> Option<DemonId> {
+        self.by_name.get(name).copied()
+    }
+
+    /// A demon's name.
+    pub fn name(&self, id: DemonId) -> &str {
+        &self.specs[id.0].name
+    }
+
+    /// True when the demon is learned on the fast path (known after the first step).
+    pub fn is_fast(&self, id: DemonId) -> bool {
+        matches!(self.places.get(id.0), Some(Place::Fast(_)))
+    }
+
+    /// A demon's latest prediction (0 before the first step, NaN once diverged).
+    pub fn prediction(&self, id: DemonId) -> f64 {
+        match self.places.get(id.0) {
+            None => 0.0,
+            Some(Place::Fast(f)) => self.fast.prediction(*f),
+            Some(Place::Reference(r)) => self.reference.demon(*r).prediction(),
+        }
+    }
+
+    /// Every demon's latest prediction, in id order.
+    pub fn predictions(&self) -> Vec<f64> {
+        (0..self.len())
+            .map(|k| self.prediction(DemonId(k)))
+            .collect()
+    }
+
+    /// A demon's RUPEE_vec estimate, when monitored.
+    pub fn rupee(&self, id: DemonId) -> Option<f64> {
+        match self.places.get(id.0) {
+            None => self.specs[id.0].rupee.map(|_| 0.0),
+            Some(Place::Fast(f)) => self.fast.rupee(*f),
+            Some(Place::Reference(r)) => self.reference.demon(*r).rupee(),
+        }
+    }
+
+    /// A demon's UDE, when monitored.
+    pub fn ude(&self, id: DemonId) -> Option<f64> {
+        match self.places.get(id.0) {
+            None => self.specs[id.0].ude.map(|_| 0.0),
+            Some(Place::Fast(_)) => None,
+            Some(Place::Reference(r)) => self.reference.demon(*r).ude(),
+        }
+    }
+
+    /// A demon's status.
+    pub fn status(&self, id: DemonId) -> DemonStatus {
+        match self.places.get(id.0) {
+            None => DemonStatus::Learning,
+            Some(Place::Fast(f)) => self.fast.status(*f).clone(),
+            Some(Place::Reference(r)) => self.reference.demon(*r).status().clone(),
+        }
+    }
+
+    /// The demons that have diverged.
+    pub fn diverged(&self) -> Vec<DemonId> {
+        (0..self.len())
+            .map(DemonId)
+            .filter(|&id| self.status(id) != DemonStatus::Learning)
+            .collect()
+    }
+
+    /// Negates every demon's primary weights (the scripted change of thesis §8.4.3).
+    pub fn negate_weights(&mut self) {
+        self.fast.negate_weights();
+        self.reference.negate_weights();
+    }
+}
+
+fn remap_cumulant(cumulant: Cumulant, remap: &dyn Fn(DemonId) -> DemonId) -> Cumulant {
+    match cumulant {
+        Cumulant::Prediction(id) => Cumulant::Prediction(remap(id)),
+        Cumulant::Outcome(o) => Cumulant::Outcome(Box::new(remap_cumulant(*o, remap))),
+        other => other,
+    }
+}
