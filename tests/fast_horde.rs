@@ -441,3 +441,114 @@ fn fast_gtd_and_rupee_match_the_reference_learners() {
         );
     }
 }
+
+/// GQ(λ) demons on state-action features: constant-action targets (ρ = 0 whenever another action
+/// is taken, so the trace restarts often) and a Gibbs target, with event and soft terminations.
+#[test]
+fn fast_gq_matches_the_reference_learners() {
+    use horde_twin::horde::{GibbsPolicy, TargetPolicy};
+    const ACTIONS: usize = 3;
+    let ticks = stream(31, 3000);
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    // A behaviour that repeats its action with probability 0.5, so constant-action traces live
+    // for a few ticks; μ(A_t|S_t) is then 0.5 + 0.5/3 for a repeat, 0.5/3 otherwise.
+    let mut actions = vec![0usize];
+    let mut mu = vec![1.0 / ACTIONS as f64];
+    for _ in 1..ticks.len() {
+        let last = *actions.last().unwrap();
+        let a = if rng.random_bool(0.5) {
+            last
+        } else {
+            rng.random_range(0..ACTIONS)
+        };
+        mu.push(if a == last {
+            0.5 + 0.5 / 3.0
+        } else {
+            0.5 / 3.0
+        });
+        actions.push(a);
+    }
+    let mut theta = Vec::new();
+    for _ in 0..50 {
+        theta.push((
+            rng.random_range(0..N * ACTIONS),
+            rng.random_range(-1.0..1.0),
+        ));
+    }
+    theta.sort_by_key(|p| p.0);
+    theta.dedup_by_key(|p| p.0);
+    let gibbs = TargetPolicy::Gibbs(GibbsPolicy {
+        theta: SparseVec::from_pairs(N * ACTIONS, theta).unwrap(),
+    });
+    let policies = [TargetPolicy::Constant(0), TargetPolicy::Constant(2), gibbs];
+    let mut fast = FastHorde::new(N, ACTIONS);
+    let mut reference = DemonSet::new(N, ACTIONS);
+    for (k, (name, q, lambda, alpha_0)) in questions().into_iter().enumerate() {
+        let q = Question {
+            policy: policies[k % policies.len()].clone(),
+            ..q
+        };
+        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda)
+            .with_alpha_h(StepSize::PerActiveFeature(alpha_0 / 10.0));
+        fast.add(name.clone(), q.clone(), LearnerKind::Gq, &params)
+            .unwrap();
+        reference.add(name, q, LearnerKind::Gq, &params).unwrap();
+    }
+    let demons = fast.len();
+    let (mut worst, mut scale) = (vec![0.0f64; demons], vec![0.0f64; demons]);
+    for (t, w) in ticks.windows(2).enumerate() {
+        let s = Step {
+            a_t: actions[t],
+            mu_t: mu[t],
+            ..step(&w[0], &w[1])
+        };
+        fast.step(&s).unwrap();
+        reference.step(&s).unwrap();
+        for (k, (f, r)) in fast
+            .predictions()
+            .iter()
+            .zip(reference.predictions())
+            .enumerate()
+        {
+            worst[k] = worst[k].max((f - r).abs());
+            scale[k] = scale[k].max(r.abs());
+        }
+    }
+    let diverged: Vec<_> = reference
+        .diverged()
+        .map(|(_, d)| d.name().to_owned())
+        .collect();
+    assert!(
+        diverged.is_empty(),
+        "reference demons diverged: {diverged:?}"
+    );
+    assert_eq!(fast.diverged().count(), 0);
+    let relative: Vec<f64> = worst
+        .iter()
+        .zip(&scale)
+        .map(|(w, s)| w / (1.0 + s))
+        .collect();
+    let (k, &largest) = relative
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap();
+    println!(
+        "{demons} GQ(λ) demons, 3000 ticks: largest |fast − reference| / (1 + max |prediction|) \
+         = {largest:.2e} ({})",
+        fast.name(DemonId(k))
+    );
+    assert!(
+        scale.iter().filter(|&&s| s > 1e-3).count() > demons / 2,
+        "they learned little"
+    );
+    for k in 0..demons {
+        assert!(
+            relative[k] <= TOL,
+            "{}: off by {} (predictions up to {})",
+            fast.name(DemonId(k)),
+            worst[k],
+            scale[k]
+        );
+    }
+}

@@ -458,10 +458,11 @@ fn the_horde_puts_what_it_can_on_the_fast_path_and_agrees_with_the_reference() {
         reference.step(&step).unwrap();
     }
     let by_name = |name: &str| fast.id(name).unwrap();
-    // On-policy TD(λ) and off-policy GTD(λ) go fast; the demon another one reads, the HTD(λ),
-    // true online TD(λ), GQ(λ) and control demons stay on the reference learners.
+    // On-policy TD(λ), off-policy GTD(λ) and GQ(λ) go fast; the demon another one reads, the
+    // HTD(λ), true online TD(λ) and control demons stay on the reference learners.
     assert!(fast.is_fast(by_name("Light0/γ0")));
     assert!(fast.is_fast(by_name("light under action 2")));
+    assert!(fast.is_fast(by_name("gq forward")));
     assert!(
         !fast.is_fast(DemonId(1)),
         "demon #1 is read by the compositional demon"

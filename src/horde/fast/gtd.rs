@@ -496,7 +496,9 @@ impl GtdGroup {
         self.ticks_since_fold += 1;
         let advance = if c_new == 0.0 {
             Advance::Reset
-        } else if c_new < C_MIN || self.ticks_since_fold >= MAX_TICKS_BETWEEN_FOLDS {
+        } else if !(C_MIN..=1.0 / C_MIN).contains(&c_new)
+            || self.ticks_since_fold >= MAX_TICKS_BETWEEN_FOLDS
+        {
             Advance::Fold
         } else {
             Advance::Normal

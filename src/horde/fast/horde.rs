@@ -4,6 +4,7 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
+use super::gq::{GqDemon, GqGroup, GqKey};
 use super::gtd::{GtdDemon, GtdGroup, GtdKey};
 use super::td::TdGroup;
 use crate::horde::{
@@ -16,6 +17,7 @@ use crate::horde::{
 enum Place {
     Td { group: usize, column: usize },
     Gtd { group: usize, column: usize },
+    Gq { group: usize, column: usize },
 }
 
 #[derive(Clone, Debug)]
@@ -37,9 +39,13 @@ pub struct FastHorde {
     layout: StateActionLayout,
     td: Vec<TdGroup>,
     gtd: Vec<GtdGroup>,
-    /// The distinct target policies of the GTD(λ) groups, so each ρ is computed once a tick.
+    gq: Vec<GqGroup>,
+    /// The distinct target policies of the GTD(λ) and GQ(λ) groups, so that each ρ (and each
+    /// `π(·|S_{t+1})` that GQ(λ) needs) is computed once a tick.
     policies: Vec<TargetPolicy>,
+    policy_needs_next: Vec<bool>,
     gtd_policy: Vec<usize>,
+    gq_policy: Vec<usize>,
     slots: Vec<Slot>,
     by_name: HashMap<String, DemonId>,
     last_x_tp1: Option<crate::horde::SparseVec>,
@@ -62,8 +68,11 @@ impl FastHorde {
             },
             td: Vec::new(),
             gtd: Vec::new(),
+            gq: Vec::new(),
             policies: Vec::new(),
+            policy_needs_next: Vec::new(),
             gtd_policy: Vec::new(),
+            gq_policy: Vec::new(),
             slots: Vec::new(),
             by_name: HashMap::new(),
             last_x_tp1: None,
@@ -77,15 +86,34 @@ impl FastHorde {
         self.parallel = parallel;
     }
 
-    /// True when the fast path can learn this demon: on-policy TD(λ), or GTD(λ) on a behaviour,
-    /// constant-action or Gibbs target policy, with a cumulant that reads no other demon.
+    /// True when the fast path can learn this demon: on-policy TD(λ); GTD(λ) on a behaviour,
+    /// constant-action or Gibbs target policy; GQ(λ) on a constant-action or Gibbs target
+    /// policy; with a cumulant that reads no other demon.
     pub fn supports(question: &Question, kind: LearnerKind) -> bool {
         let own_signals = question.cumulant.referenced_demons().is_empty();
-        match kind {
-            LearnerKind::Td => own_signals && question.policy == TargetPolicy::Behaviour,
-            LearnerKind::Gtd => own_signals && !matches!(question.policy, TargetPolicy::Greedy(_)),
-            _ => false,
-        }
+        own_signals
+            && match (kind, &question.policy) {
+                (LearnerKind::Td, TargetPolicy::Behaviour) => true,
+                (LearnerKind::Gtd, p) => !matches!(p, TargetPolicy::Greedy(_)),
+                (LearnerKind::Gq, p) => {
+                    matches!(p, TargetPolicy::Constant(_) | TargetPolicy::Gibbs(_))
+                }
+                _ => false,
+            }
+    }
+
+    /// The index of a target policy among the distinct ones.
+    fn policy_index(&mut self, policy: &TargetPolicy, needs_next: bool) -> usize {
+        let p = match self.policies.iter().position(|p| p == policy) {
+            Some(p) => p,
+            None => {
+                self.policies.push(policy.clone());
+                self.policy_needs_next.push(false);
+                self.policies.len() - 1
+            }
+        };
+        self.policy_needs_next[p] |= needs_next;
+        p
     }
 
     /// Adds a demon (see [`supports`](Self::supports)).
@@ -135,10 +163,11 @@ impl FastHorde {
         if self.by_name.contains_key(&name) {
             return Err(invalid("a demon of this name already exists"));
         }
-        if !Self::supports(&question, kind) {
+        if !Self::supports(&question, kind) || (rupee.is_some() && kind != LearnerKind::Gtd) {
             return Err(invalid(
-                "the fast path learns on-policy TD(λ) demons and GTD(λ) demons on behaviour, \
-                 constant or Gibbs target policies, whose cumulants read no other demon",
+                "the fast path learns on-policy TD(λ), GTD(λ) on behaviour, constant or Gibbs \
+                 targets and GQ(λ) on constant or Gibbs targets, whose cumulants read no other \
+                 demon",
             ));
         }
         if self.tick > 0 {
@@ -178,6 +207,28 @@ impl FastHorde {
                 let column = self.td[group].push(question.cumulant, checked.alpha());
                 Place::Td { group, column }
             }
+            LearnerKind::Gq => {
+                let key = GqKey {
+                    termination: question.termination,
+                    lambda: checked.lambda(),
+                    policy: question.policy,
+                };
+                let group = match self.gq.iter().position(|g| g.key == key) {
+                    Some(g) => g,
+                    None => {
+                        let policy = self.policy_index(&key.policy, true);
+                        self.gq.push(GqGroup::new(self.layout, key));
+                        self.gq_policy.push(policy);
+                        self.gq.len() - 1
+                    }
+                };
+                let column = self.gq[group].push(GqDemon {
+                    cumulant: question.cumulant,
+                    alpha: checked.alpha(),
+                    alpha_h: checked.alpha_h(),
+                });
+                Place::Gq { group, column }
+            }
             _ => {
                 let key = GtdKey {
                     termination: question.termination,
@@ -188,13 +239,7 @@ impl FastHorde {
                 let group = match self.gtd.iter().position(|g| g.key == key) {
                     Some(g) => g,
                     None => {
-                        let policy = match self.policies.iter().position(|p| *p == key.policy) {
-                            Some(p) => p,
-                            None => {
-                                self.policies.push(key.policy.clone());
-                                self.policies.len() - 1
-                            }
-                        };
+                        let policy = self.policy_index(&key.policy, false);
                         self.gtd.push(GtdGroup::new(n, key));
                         self.gtd_policy.push(policy);
                         self.gtd.len() - 1
@@ -248,24 +293,37 @@ impl FastHorde {
             predictions: &[],
         };
         let (tick, parallel, layout) = (self.tick, self.parallel, self.layout);
-        // ρ_t once per distinct target policy.
-        let rho: Vec<f64> = self
+        // ρ_t, and π(·|S_{t+1}) where GQ(λ) needs it, once per distinct target policy.
+        let probabilities = |p: &TargetPolicy, x: &crate::horde::SparseVec| match p {
+            TargetPolicy::Behaviour => None,
+            TargetPolicy::Constant(a) => {
+                let mut pi = vec![0.0; layout.n_actions];
+                pi[*a] = 1.0;
+                Some(pi)
+            }
+            TargetPolicy::Gibbs(g) => Some(g.probabilities(x, layout)),
+            TargetPolicy::Greedy(_) => unreachable!("the fast path takes no greedy targets"),
+        };
+        let (rho, pi_tp1): (Vec<f64>, Vec<Vec<f64>>) = self
             .policies
             .par_iter()
-            .map(|p| match p {
-                TargetPolicy::Behaviour => 1.0,
-                TargetPolicy::Constant(a) => {
-                    if *a == step.a_t {
-                        1.0 / step.mu_t
-                    } else {
-                        0.0
-                    }
-                }
-                TargetPolicy::Gibbs(g) => g.probabilities(step.x_t, layout)[step.a_t] / step.mu_t,
-                TargetPolicy::Greedy(_) => unreachable!("the fast path takes no greedy targets"),
+            .zip(&self.policy_needs_next)
+            .map(|(p, &needs_next)| {
+                let rho = probabilities(p, step.x_t).map_or(1.0, |pi| pi[step.a_t] / step.mu_t);
+                let next = if needs_next {
+                    probabilities(p, step.x_tp1).unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
+                (rho, next)
             })
-            .collect();
-        let gtd_policy = &self.gtd_policy;
+            .unzip();
+        let signals_t = Signals {
+            channels: step.obs_t,
+            features: step.x_t,
+            predictions: &[],
+        };
+        let (gtd_policy, gq_policy) = (&self.gtd_policy, &self.gq_policy);
         if parallel {
             self.td
                 .par_iter_mut()
@@ -274,6 +332,18 @@ impl FastHorde {
                 .par_iter_mut()
                 .enumerate()
                 .for_each(|(k, g)| g.tick(step, &signals_tp1, rho[gtd_policy[k]], tick, parallel));
+            self.gq.par_iter_mut().enumerate().for_each(|(k, g)| {
+                let p = gq_policy[k];
+                g.tick(
+                    step,
+                    &signals_t,
+                    &signals_tp1,
+                    rho[p],
+                    &pi_tp1[p],
+                    tick,
+                    parallel,
+                )
+            });
         } else {
             self.td
                 .iter_mut()
@@ -282,6 +352,18 @@ impl FastHorde {
                 .iter_mut()
                 .enumerate()
                 .for_each(|(k, g)| g.tick(step, &signals_tp1, rho[gtd_policy[k]], tick, parallel));
+            self.gq.iter_mut().enumerate().for_each(|(k, g)| {
+                let p = gq_policy[k];
+                g.tick(
+                    step,
+                    &signals_t,
+                    &signals_tp1,
+                    rho[p],
+                    &pi_tp1[p],
+                    tick,
+                    parallel,
+                )
+            });
         }
         match &mut self.last_x_tp1 {
             Some(last) => last.clone_from(step.x_tp1),
@@ -302,7 +384,7 @@ impl FastHorde {
 
     /// Number of trace groups.
     pub fn groups(&self) -> usize {
-        self.td.len() + self.gtd.len()
+        self.td.len() + self.gtd.len() + self.gq.len()
     }
 
     /// A demon's id by name.
@@ -320,6 +402,7 @@ impl FastHorde {
         match self.slots[id.0].place {
             Place::Td { group, column } => self.td[group].prediction(column),
             Place::Gtd { group, column } => self.gtd[group].prediction(column),
+            Place::Gq { group, column } => self.gq[group].prediction(column),
         }
     }
 
@@ -333,7 +416,7 @@ impl FastHorde {
     /// A demon's RUPEE_vec estimate, when monitored.
     pub fn rupee(&self, id: DemonId) -> Option<f64> {
         match self.slots[id.0].place {
-            Place::Td { .. } => None,
+            Place::Td { .. } | Place::Gq { .. } => None,
             Place::Gtd { group, column } => self.gtd[group].rupee(column),
         }
     }
@@ -343,6 +426,7 @@ impl FastHorde {
         match self.slots[id.0].place {
             Place::Td { group, column } => self.td[group].status(column),
             Place::Gtd { group, column } => self.gtd[group].status(column),
+            Place::Gq { group, column } => self.gq[group].status(column),
         }
     }
 
@@ -358,6 +442,7 @@ impl FastHorde {
         match self.slots[id.0].place {
             Place::Td { group, column } => self.td[group].weights(column),
             Place::Gtd { group, column } => self.gtd[group].weights(column),
+            Place::Gq { group, column } => self.gq[group].weights(column),
         }
     }
 
@@ -365,6 +450,7 @@ impl FastHorde {
     pub fn negate_weights(&mut self) {
         self.td.iter_mut().for_each(TdGroup::negate_weights);
         self.gtd.iter_mut().for_each(GtdGroup::negate_weights);
+        self.gq.iter_mut().for_each(GqGroup::negate_weights);
     }
 
     /// Bytes of learning state held (weights, traces, per-demon scalars).

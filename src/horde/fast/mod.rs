@@ -97,10 +97,12 @@
 //! features change every tick (`tests/horde.rs`); with `10⁻³` it was 5–7 times worse. `ê`, `c`
 //! and `D` stay in `f64` (they are `n` and `demons` numbers, not `n × demons`).
 
+mod gq;
 mod gtd;
 mod horde;
 mod td;
 
+pub use gq::GQ_BLOCK;
 pub use gtd::GTD_BLOCK;
 pub use horde::FastHorde;
 pub use td::{BLOCK, C_MIN, MAX_TICKS_BETWEEN_FOLDS};
