@@ -6,3 +6,4 @@
 
 pub mod bench;
 pub mod horde;
+pub mod oi;

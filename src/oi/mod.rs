@@ -1,0 +1,36 @@
+//! The iRobot Open Interface codec: commands, sensor packets, sensor replies and stream frames,
+//! encoded to bytes and decoded from them, for the iRobot Create (Open Interface specification,
+//! 2006) and the Create 2 / Roomba 600 (Open Interface specification, 2015). DESIGN "Rooms":
+//! the `oi` room; SPEC §5 (the Create).
+//!
+//! It depends on nothing but std, serde and thiserror: the serial driver and the virtual OI port
+//! build on it, and the learning core never sees it.
+//!
+//! - [`Command`]: every command of both robots, [`Command::encode`] / [`Command::decode`] under
+//!   a [`Dialect`], arguments checked against the specification.
+//! - [`SENSOR_PACKETS`], [`SENSOR_GROUPS`]: the packet table; [`SensorReading`] /
+//!   [`SensorValue`] decode and encode one packet's bytes.
+//! - [`decode_sensor_reply`] / [`encode_sensor_reply`]: replies to Sensors and Query List.
+//! - [`StreamParser`]: the incremental parser of stream frames; [`encode_stream_frame`].
+
+mod command;
+mod dialect;
+mod error;
+mod packets;
+mod reply;
+mod stream;
+mod value;
+
+pub use command::{BaudRate, Command, DriveRadius, MAX_SCRIPT_LEN, Note, ScheduleTime};
+pub use dialect::Dialect;
+pub use error::OiError;
+pub use packets::{
+    FIRST_PACKET, GroupInfo, LAST_CREATE_PACKET, LAST_PACKET, PacketId, PacketInfo, PacketKind,
+    SENSOR_GROUPS, SENSOR_PACKETS, Unit, group_info, is_known_packet, packet_info, packet_size,
+};
+pub use reply::{decode_sensor_reply, encode_sensor_reply, expand_packet_ids, sensor_reply_len};
+pub use stream::{
+    ChecksumAcceptance, ChecksumRule, Frame, MAX_FRAME_LEN, ParseEvent, STREAM_HEADER,
+    StreamParser, decode_stream_frame, encode_stream_frame, encode_stream_frame_with_ids,
+};
+pub use value::{ChargingState, Encoding, OiMode, SensorReading, SensorValue};
