@@ -6,4 +6,5 @@
 
 pub mod bench;
 pub mod horde;
+pub mod oi;
 pub mod robot;
