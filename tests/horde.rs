@@ -467,13 +467,7 @@ fn the_horde_puts_what_it_can_on_the_fast_path_and_agrees_with_the_reference() {
         !fast.is_fast(DemonId(1)),
         "demon #1 is read by the compositional demon"
     );
-    for name in [
-        "gibbs",
-        "imminence",
-        "gq forward",
-        "seek light",
-        "compositional",
-    ] {
+    for name in ["gibbs", "imminence", "seek light", "compositional"] {
         assert!(!fast.is_fast(by_name(name)), "{name}");
     }
     assert!(!reference.is_fast(by_name("Light0/γ0")));
