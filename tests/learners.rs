@@ -375,7 +375,7 @@ fn on_policy_learners_ignore_rho() {
 /// The online λ-return algorithm (van Seijen et al. 2016), computed by brute force over every
 /// horizon h: `w^h_{k+1} = w^h_k + α (G^{λ|h}_k − w^h_kᵀ x_k) x_k`, where the interim λ-return
 /// bootstraps its n-step returns with `w_{k+n−1} = w^{k+n−1}_{k+n−1}`.
-fn online_lambda_return(steps: &[Step], n: usize, alpha: f64, lambda: f64) -> Vec<f64> {
+fn online_lambda_return(steps: &[Step], n: usize, alpha: StepSize, lambda: f64) -> Vec<f64> {
     let big_t = steps.len();
     let mut w_final: Vec<Vec<f64>> = vec![vec![0.0; n]];
     for h in 1..=big_t {
@@ -397,7 +397,9 @@ fn online_lambda_return(steps: &[Step], n: usize, alpha: f64, lambda: f64) -> Ve
             }
             g_lambda += lambda.powi(horizon as i32 - 1) * n_step(horizon);
             let error = g_lambda - steps[k].x_t.dot(&w);
-            steps[k].x_t.add_scaled_to(alpha * error, &mut w);
+            steps[k]
+                .x_t
+                .add_scaled_to(alpha.at(&steps[k].x_t) * error, &mut w);
         }
         w_final.push(w);
     }
@@ -406,6 +408,17 @@ fn online_lambda_return(steps: &[Step], n: usize, alpha: f64, lambda: f64) -> Ve
 
 #[test]
 fn true_online_td_matches_the_online_lambda_return_at_episode_end() {
+    check_true_online(StepSize::Constant(0.1));
+}
+
+/// With `α = α₀/‖x_t‖₁` and features whose ‖x‖₁ varies, α changes every step: the dutch trace
+/// must carry it for the equivalence to stay exact.
+#[test]
+fn true_online_td_stays_exact_with_a_varying_step_size() {
+    check_true_online(StepSize::PerActiveFeature(0.3));
+}
+
+fn check_true_online(alpha: StepSize) {
     let n = 5;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let len = 12;
@@ -425,15 +438,16 @@ fn true_online_td_matches_the_online_lambda_return_at_episode_end() {
             gamma_tp1: if t == len - 1 { 0.0 } else { 0.9 },
         })
         .collect();
-    let (alpha, lambda) = (0.1, 0.8);
-    let mut to = TrueOnlineTd::new(n, &params(alpha, 0.0, lambda));
+    let lambda = 0.8;
+    let p = LearnerParams::new(alpha, lambda).check().unwrap();
+    let mut to = TrueOnlineTd::new(n, &p);
     run(&mut to, &steps);
     let forward = online_lambda_return(&steps, n, alpha, lambda);
     for (a, b) in to.weights().iter().zip(&forward) {
         assert!((a - b).abs() < 1e-10, "true online {a} vs forward view {b}");
     }
     // Accumulating TD(λ) only approximates the λ-return: it must not match as closely.
-    let mut td = Td::new(n, &params(alpha, 0.0, lambda));
+    let mut td = Td::new(n, &p);
     run(&mut td, &steps);
     let gap: f64 = td
         .weights()

@@ -146,6 +146,8 @@ pub struct DemonSet {
     referenced: Vec<bool>,
     tick: u64,
     parallel: bool,
+    /// One more than the largest channel index any question reads.
+    channels_needed: usize,
 }
 
 const _: () = {
@@ -166,6 +168,7 @@ impl DemonSet {
             referenced: Vec::new(),
             tick: 0,
             parallel: true,
+            channels_needed: 0,
         }
     }
 
@@ -204,6 +207,7 @@ impl DemonSet {
         for r in question.cumulant.referenced_demons() {
             self.referenced[r.0] = true;
         }
+        self.channels_needed = self.channels_needed.max(channels_needed(&question));
         self.demons.push(Demon {
             name: name.clone(),
             question,
@@ -320,10 +324,12 @@ impl DemonSet {
             .map(|(i, d)| (DemonId(i), d))
     }
 
-    /// Negates every learning demon's primary weights (the scripted change of thesis §8.4.3).
+    /// Negates every learning demon's primary weights (the scripted change of thesis §8.4.3),
+    /// and with them its latest prediction.
     pub fn negate_weights(&mut self) {
         for d in self.demons.iter_mut().filter(|d| d.is_learning()) {
             d.learner.weights_mut().iter_mut().for_each(|w| *w = -*w);
+            d.prediction = -d.prediction;
         }
     }
 
@@ -353,10 +359,17 @@ impl DemonSet {
                 Some(p)
             }
             TargetPolicy::Gibbs(g) => Some(g.probabilities(x, self.layout)),
-            TargetPolicy::Greedy(j) => Some(greedy_probabilities(
-                self.demons[j.0].learner.weights(),
-                x_actions,
-            )),
+            TargetPolicy::Greedy(j) => {
+                let control = &self.demons[j.0];
+                let pi = greedy_probabilities(control.learner.weights(), x_actions);
+                // A diverged control demon has no greedy policy: NaN faults the demons that
+                // follow it instead of handing them a policy of all zeros.
+                Some(if control.is_learning() && pi.iter().sum::<f64>() > 0.0 {
+                    pi
+                } else {
+                    vec![f64::NAN; n_actions]
+                })
+            }
         }
     }
 
@@ -370,12 +383,7 @@ impl DemonSet {
                 step.x_tp1.len()
             )));
         }
-        if step.a_t >= self.layout.n_actions {
-            return Err(HordeError::InvalidAction {
-                action: step.a_t,
-                n_actions: self.layout.n_actions,
-            });
-        }
+        check_step(step, self.layout, self.channels_needed)?;
         self.tick += 1;
         let needs_actions = self.demons.iter().any(|d| {
             d.kind.uses_state_action_features()
@@ -484,6 +492,43 @@ impl DemonSet {
     }
 }
 
+/// One more than the largest channel index a question reads.
+pub(crate) fn channels_needed(question: &Question) -> usize {
+    [
+        question.cumulant.max_channel(),
+        question.termination.max_channel(),
+    ]
+    .into_iter()
+    .flatten()
+    .max()
+    .map_or(0, |i| i + 1)
+}
+
+/// Checks what every Horde needs of a step: the action in range, `μ ∈ (0, 1]`, and readings
+/// for every channel the questions read.
+pub(crate) fn check_step(
+    step: &Step<'_>,
+    layout: StateActionLayout,
+    channels_needed: usize,
+) -> Result<(), HordeError> {
+    if step.a_t >= layout.n_actions {
+        return Err(HordeError::InvalidAction {
+            action: step.a_t,
+            n_actions: layout.n_actions,
+        });
+    }
+    if !(step.mu_t > 0.0 && step.mu_t <= 1.0) {
+        return Err(HordeError::InvalidBehaviourProbability(step.mu_t));
+    }
+    let shortest = step.obs_t.len().min(step.obs_tp1.len());
+    if shortest < channels_needed {
+        return Err(HordeError::DimensionMismatch(format!(
+            "the questions read {channels_needed} channels, the observation has {shortest}"
+        )));
+    }
+    Ok(())
+}
+
 /// Checks one demon before it joins a Horde: a fresh name, valid parameters, references to
 /// demons that exist, and a target policy that suits the learner (GQ(λ) needs a non-behaviour
 /// target; Greedy-GQ(λ), and only it, is greedy in its own q̂; other greedy targets name a
@@ -507,6 +552,14 @@ pub(crate) fn check_demon(
         return Err(invalid("a demon of this name already exists".into()));
     }
     let checked = params.check()?;
+    if let Some(i) = feature_read(&question.cumulant)
+        && i >= layout.n_state
+    {
+        return Err(invalid(format!(
+            "its cumulant reads feature {i}, but there are {} features",
+            layout.n_state
+        )));
+    }
     for r in question.cumulant.referenced_demons() {
         if r.0 >= id.0 {
             return Err(invalid(format!(
@@ -553,6 +606,14 @@ pub(crate) fn check_demon(
     Ok(checked)
 }
 
+fn feature_read(cumulant: &Cumulant) -> Option<usize> {
+    match cumulant {
+        Cumulant::Feature(i) => Some(*i),
+        Cumulant::Outcome(o) => feature_read(o),
+        _ => None,
+    }
+}
+
 fn update_demon(d: &mut Demon, s: &Shared, step: &Step<'_>, layout: StateActionLayout, tick: u64) {
     let fault = if !s.z_tp1.is_finite() {
         Some(Fault::NonFiniteSignal {
@@ -584,25 +645,29 @@ fn update_demon(d: &mut Demon, s: &Shared, step: &Step<'_>, layout: StateActionL
         d.prediction = f64::NAN;
         return;
     }
+    let x_a;
     let (x_t, x_tp1) = match &s.x_bar_tp1 {
-        Some(x_bar) => (layout.x_sa(step.x_t, step.a_t), x_bar.clone()),
-        None => (step.x_t.clone(), step.x_tp1.clone()),
+        Some(x_bar) => {
+            x_a = layout.x_sa(step.x_t, step.a_t);
+            (&x_a, x_bar)
+        }
+        None => (step.x_t, step.x_tp1),
     };
     d.delta = d.learner.update(&Transition {
-        x_t: &x_t,
-        x_tp1: &x_tp1,
+        x_t,
+        x_tp1,
         rho_t: s.rho_t,
         z_tp1: s.z_tp1,
         gamma_t: s.gamma_t,
         gamma_tp1: s.gamma_tp1,
     });
     if let (Some(rupee), Some(e)) = (&mut d.rupee, d.learner.trace()) {
-        rupee.update(d.delta, e, &x_t);
+        rupee.update(d.delta, e, x_t);
     }
     if let Some(ude) = &mut d.ude {
         ude.update(d.delta);
     }
-    d.prediction = d.learner.predict(&x_tp1);
+    d.prediction = d.learner.predict(x_tp1);
     let finite = d.delta.is_finite()
         && d.prediction.is_finite()
         && d.learner.weights().iter().all(|w| w.is_finite());

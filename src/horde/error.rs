@@ -42,4 +42,10 @@ pub enum HordeError {
     InvalidAction { action: usize, n_actions: usize },
     #[error("dimension mismatch: {0}")]
     DimensionMismatch(String),
+    #[error(
+        "the stream is not contiguous: this step's x_t and obs_t must be the previous step's x_tp1 and obs_tp1"
+    )]
+    DiscontiguousStream,
+    #[error("invalid behaviour probability μ(A_t|S_t) = {0}: it must lie in (0, 1]")]
+    InvalidBehaviourProbability(f64),
 }

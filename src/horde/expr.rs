@@ -92,6 +92,7 @@ impl Expression {
         let mut parser = Parser {
             text,
             pos: 0,
+            depth: 0,
             resolve,
             known,
             channels: Vec::new(),
@@ -147,14 +148,22 @@ fn truth(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
 }
 
+/// NaN in, NaN out: a missing or broken reading must reach the demon as NaN (and fault it),
+/// never be turned into a plausible number by a comparison, `min`, `max` or a logical operator.
 fn eval(node: &Node, r: &[f64]) -> f64 {
     match node {
         Node::Number(v) => *v,
         Node::Channel(i) => r[*i],
         Node::Neg(a) => -eval(a, r),
-        Node::Not(a) => truth(eval(a, r) == 0.0),
+        Node::Not(a) => {
+            let a = eval(a, r);
+            if a.is_nan() { a } else { truth(a == 0.0) }
+        }
         Node::Binary(op, a, b) => {
             let (a, b) = (eval(a, r), eval(b, r));
+            if a.is_nan() || b.is_nan() {
+                return f64::NAN;
+            }
             match op {
                 BinaryOp::Add => a + b,
                 BinaryOp::Sub => a - b,
@@ -171,7 +180,11 @@ fn eval(node: &Node, r: &[f64]) -> f64 {
             }
         }
         Node::Call(f, args) => {
-            let arg = |k: usize| eval(&args[k], r);
+            let values: Vec<f64> = args.iter().map(|a| eval(a, r)).collect();
+            if values.iter().any(|v| v.is_nan()) {
+                return f64::NAN;
+            }
+            let arg = |k: usize| values[k];
             match f {
                 Function::Abs => arg(0).abs(),
                 Function::Sqrt => arg(0).sqrt(),
@@ -184,9 +197,13 @@ fn eval(node: &Node, r: &[f64]) -> f64 {
     }
 }
 
+/// Nesting deeper than this is refused (the parser is recursive; scenario files are input).
+const MAX_DEPTH: usize = 200;
+
 struct Parser<'a> {
     text: &'a str,
     pos: usize,
+    depth: usize,
     resolve: &'a dyn Fn(&str) -> Option<usize>,
     known: &'a dyn Fn() -> String,
     channels: Vec<usize>,
@@ -282,6 +299,16 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self) -> Result<Node, HordeError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(self.error(format!("nested more than {MAX_DEPTH} levels deep")));
+        }
+        let node = self.unary_inner();
+        self.depth -= 1;
+        node
+    }
+
+    fn unary_inner(&mut self) -> Result<Node, HordeError> {
         if self.eat("-") {
             return Ok(Node::Neg(Box::new(self.unary()?)));
         }
@@ -432,6 +459,51 @@ mod tests {
         assert!(Expression::over_channels("1 + ", &NAMES).is_err());
         assert!(Expression::over_channels("foo(1)", &NAMES).is_err());
         assert!(Expression::over_channels("1 2", &NAMES).is_err());
+    }
+
+    #[test]
+    fn nan_propagates_instead_of_turning_into_a_number() {
+        let r = [f64::NAN, 1.0, 2.0, 3.0];
+        for text in [
+            "MotorVoltage0 > 1",
+            "max(MotorVoltage0, 0)",
+            "min(MotorVoltage0, 0)",
+            "clamp(MotorVoltage0, 0, 1)",
+            "MotorVoltage0 && 1",
+            "MotorVoltage0 || 1",
+            "!MotorVoltage0",
+            "MotorVoltage0 == MotorVoltage0",
+        ] {
+            assert!(eval(text, &r).is_nan(), "{text}");
+        }
+    }
+
+    #[test]
+    fn numbers_dotted_names_and_operator_edge_cases() {
+        let names = ["a", "b", "sensor.x"];
+        let e = |t: &str, r: &[f64]| Expression::over_channels(t, &names).unwrap().eval(r);
+        assert_eq!(e("1e-3 * 1000", &[0.0; 3]), 1.0);
+        assert_eq!(e("2.5E+2", &[0.0; 3]), 250.0);
+        assert_eq!(e("sensor.x * 2", &[0.0, 0.0, 4.0]), 8.0);
+        // `!` binds tighter than `!=`: (!a) != b.
+        assert_eq!(e("!a != b", &[0.0, 1.0, 0.0]), 0.0);
+        assert_eq!(e("!a != b", &[0.0, 0.0, 0.0]), 1.0);
+        // A single `=` is not an operator.
+        assert!(Expression::over_channels("a = b", &names).is_err());
+        let arity = Expression::over_channels("1 + max(a)", &names)
+            .unwrap_err()
+            .to_string();
+        assert!(arity.contains("column 5"), "{arity}");
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let deep = format!("{}1{}", "(".repeat(10_000), ")".repeat(10_000));
+        let err = Expression::over_channels(&deep, &NAMES)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("nested more than"), "{err}");
+        assert!(Expression::over_channels(&"-".repeat(10_000), &NAMES).is_err());
     }
 
     #[test]

@@ -52,6 +52,16 @@ impl Cumulant {
         }
     }
 
+    /// The largest channel index this cumulant reads, if any.
+    pub fn max_channel(&self) -> Option<usize> {
+        match self {
+            Cumulant::Channel(i) => Some(*i),
+            Cumulant::Expression(e) => e.channels().last().copied(),
+            Cumulant::Outcome(o) => o.max_channel(),
+            _ => None,
+        }
+    }
+
     /// The demons whose predictions this cumulant reads.
     pub fn referenced_demons(&self) -> Vec<DemonId> {
         match self {
@@ -102,6 +112,15 @@ impl Termination {
         })
     }
 
+    /// The largest channel index this termination reads, if any.
+    pub fn max_channel(&self) -> Option<usize> {
+        match self {
+            Termination::Constant(_) => None,
+            Termination::Event { when, .. } => when.channels().last().copied(),
+            Termination::Function(e) => e.channels().last().copied(),
+        }
+    }
+
     /// `γ(S)`.
     #[inline]
     pub fn gamma(&self, s: &Signals<'_>) -> f64 {
@@ -112,7 +131,11 @@ impl Termination {
                 during,
                 otherwise,
             } => {
-                if when.eval(s.channels) != 0.0 {
+                let event = when.eval(s.channels);
+                if event.is_nan() {
+                    // An unknown event is an unknown γ: the demon is faulted, not guessed for.
+                    f64::NAN
+                } else if event != 0.0 {
                     *during
                 } else {
                     *otherwise

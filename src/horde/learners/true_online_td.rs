@@ -4,10 +4,13 @@
 //! ```text
 //! V = wᵀx,  V' = wᵀx'
 //! δ = Z' + γ' V' − V
-//! e ← γ_t λ e + x − α γ_t λ (eᵀx) x            (dutch trace)
-//! w ← w + α (δ + V − V_old) e − α (V − V_old) x
+//! e ← γ_t λ e + α x − α γ_t λ (eᵀx) x          (dutch trace, with α_t inside)
+//! w ← w + (δ + V − V_old) e − α (V − V_old) x
 //! V_old ← V'
 //! ```
+//! Keeping α inside the trace makes it exact for a time-varying step size (`α₀/‖x_t‖₁` with
+//! a varying number of active features); [`Learner::trace`] therefore returns a trace that
+//! includes α.
 //!
 //! It equals the online λ-return algorithm exactly: after the last step of an episode its weights
 //! are those of the forward view computed with the λ-returns of the whole episode
@@ -48,8 +51,8 @@ impl Learner for TrueOnlineTd {
         let e_dot_x = tr.x_t.dot(&self.e);
         scale(&mut self.e, decay);
         tr.x_t
-            .add_scaled_to(1.0 - alpha * decay * e_dot_x, &mut self.e);
-        axpy(&mut self.w, alpha * (delta + v - self.v_old), &self.e);
+            .add_scaled_to(alpha - alpha * decay * e_dot_x, &mut self.e);
+        axpy(&mut self.w, delta + v - self.v_old, &self.e);
         tr.x_t.add_scaled_to(-alpha * (v - self.v_old), &mut self.w);
         self.v_old = v_tp1;
         delta
