@@ -16,8 +16,8 @@ use rayon::prelude::*;
 
 use super::td::{C_MIN, MAX_TICKS_BETWEEN_FOLDS};
 use crate::horde::{
-    Cumulant, DemonStatus, Fault, Signals, SparseVec, SparseVecRef, StateActionLayout, Step,
-    StepSize, TargetPolicy, Termination,
+    Cumulant, DemonStatus, Fault, Signals, SparseVec, StateActionLayout, Step, StepSize,
+    TargetPolicy, Termination,
 };
 
 /// Demons per block at most.
@@ -73,6 +73,7 @@ struct Shared<'a> {
     norm_x_a: f64,
     signals_tp1: Signals<'a>,
     tick: u64,
+    kernel: super::Kernel,
 }
 
 #[derive(Clone, Debug)]
@@ -111,19 +112,7 @@ impl GqBlock {
     }
 
     fn tick(&mut self, s: &Shared<'_>) {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            unsafe { self.tick_avx512(s) };
-            return;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { self.tick_avx2(s) };
-            return;
-        }
-        self.tick_kernel(s);
+        super::dispatch!(self, s)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -231,6 +220,12 @@ impl GqBlock {
             self.g[i] += a_h;
             kappa_h[i] = alpha_h * hx[i];
             self.r[i] += a_h * s.q - kappa_h[i] * s.ex_a;
+            if !(self.d[i].is_finite() && self.g[i].is_finite()) {
+                self.status[i] = DemonStatus::Diverged {
+                    tick: s.tick,
+                    fault: Fault::NonFiniteWeights,
+                };
+            }
         }
         // C: h ← h − α_h (hᵀx_a) x_a on the rows of x_a.
         for (j, x_j) in s.x_a.iter() {
@@ -285,6 +280,8 @@ pub(super) struct GqGroup {
     in_support: Vec<bool>,
     ticks_since_fold: u64,
     started: bool,
+    /// Set when the termination failed: every demon of the group is frozen.
+    faulted: bool,
 }
 
 impl GqGroup {
@@ -302,10 +299,13 @@ impl GqGroup {
             in_support: vec![false; n],
             ticks_since_fold: 0,
             started: false,
+            faulted: false,
         }
     }
 
+    /// Queues a demon (before the first tick); returns its column in the group.
     pub fn push(&mut self, demon: GqDemon) -> usize {
+        debug_assert!(!self.started, "demons join a group before its first tick");
         self.pending.push(demon);
         self.pending.len() - 1
     }
@@ -320,7 +320,7 @@ impl GqGroup {
         }
     }
 
-    /// One tick: `rho_t = π(A_t|S_t)/μ(A_t|S_t)`, `pi_tp1 = π(·|S_{t+1})`.
+    /// One tick: `rho_t = π(A_t|S_t)/μ(A_t|S_t)`, `x_bar_tp1 = Σ_a π(a|S_{t+1}) x(S_{t+1}, a)`.
     #[allow(clippy::too_many_arguments)]
     pub fn tick(
         &mut self,
@@ -328,25 +328,28 @@ impl GqGroup {
         signals_t: &Signals<'_>,
         signals_tp1: &Signals<'_>,
         rho_t: f64,
-        pi_tp1: &[f64],
+        x_bar_tp1: &SparseVec,
         tick: u64,
         parallel: bool,
+        kernel: super::Kernel,
     ) {
+        if self.faulted {
+            return;
+        }
         if !self.started {
             self.lay_out();
             self.started = true;
         }
         let x_a = self.layout.x_sa(step.x_t, step.a_t);
-        let x_tp1_actions = self.layout.all_actions(step.x_tp1);
-        let x_bar_tp1 = SparseVec::weighted_sum(
-            self.layout.n(),
-            pi_tp1
-                .iter()
-                .zip(&x_tp1_actions)
-                .map(|(&p, x)| (p, SparseVecRef(x))),
-        );
         let gamma_t = self.key.termination.gamma(signals_t);
         let gamma_tp1 = self.key.termination.gamma(signals_tp1);
+        if let Some(fault) = super::gamma_fault(gamma_t).or(super::gamma_fault(gamma_tp1)) {
+            for b in &mut self.blocks {
+                super::fault_all(&mut b.status, tick, &fault);
+            }
+            self.faulted = true;
+            return;
+        }
         let c_new = self.c * rho_t * gamma_t * self.key.lambda;
         self.ticks_since_fold += 1;
         let advance = if c_new == 0.0 {
@@ -421,7 +424,7 @@ impl GqGroup {
         let ex_a: f64 = x_a.values().iter().zip(&e_new_a).map(|(x, e)| x * e).sum();
         let shared = Shared {
             x_a: &x_a,
-            x_bar_tp1: &x_bar_tp1,
+            x_bar_tp1,
             e_hat_old: &self.e_hat,
             advance,
             rescale,
@@ -439,6 +442,7 @@ impl GqGroup {
             norm_x_a: x_a.l1_norm(),
             signals_tp1: *signals_tp1,
             tick,
+            kernel,
         };
         if parallel {
             self.blocks.par_iter_mut().for_each(|b| b.tick(&shared));
@@ -454,6 +458,14 @@ impl GqGroup {
             }
             if advance == Advance::Reset {
                 self.support.clear();
+            } else {
+                // Exactly-zero traces leave the support (their weights are explicit now).
+                let (e_hat, in_support) = (&self.e_hat, &mut self.in_support);
+                self.support.retain(|&j| {
+                    let keep = e_hat[j as usize] != 0.0;
+                    in_support[j as usize] = keep;
+                    keep
+                });
             }
             self.ticks_since_fold = 0;
         }

@@ -11,6 +11,10 @@ use crate::horde::{
 /// Demons per block at most. Blocks are as wide as their group needs, up to this.
 pub const GTD_BLOCK: usize = 32;
 
+/// RUPEE's scale `σ` of `d̄ = σ d̃` is folded back into `d̃` before it falls below this, so
+/// that `d̃` (stored in `f32`) cannot overflow.
+const SIGMA_MIN: f64 = 1e-6;
+
 /// What a GTD(λ) demon brings to its group.
 #[derive(Clone, Debug)]
 pub(super) struct GtdDemon {
@@ -63,11 +67,15 @@ struct Shared<'a> {
     compensation: &'a [f64],
     increment: &'a [f64],
     e_hat_new: &'a [f64],
-    /// RUPEE: `β_t` and the new scale `σ_t` of `d̄ = σ d̃`.
+    /// RUPEE: `β_t` and the new scale `σ_t` of `d̄ = σ d̃`; whether `d̃` restarts (β = 1), and
+    /// the rows it may be non-zero on.
     beta: f64,
     sigma_new: f64,
+    restart_average: bool,
+    touched: &'a [u32],
     signals_tp1: Signals<'a>,
     tick: u64,
+    kernel: super::Kernel,
 }
 
 /// Up to [`GTD_BLOCK`] demons of a group. Row `j` of `rows` holds, for feature `j`, the block's
@@ -133,19 +141,7 @@ impl GtdBlock {
     }
 
     fn tick(&mut self, s: &Shared<'_>) {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            unsafe { self.tick_avx512(s) };
-            return;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { self.tick_avx2(s) };
-            return;
-        }
-        self.tick_kernel(s);
+        super::dispatch!(self, s)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -172,6 +168,15 @@ impl GtdBlock {
             let e_hat_j = s.e_hat[j];
             for ((acc, &u), &d) in v_tp1.iter_mut().zip(u).zip(&self.d) {
                 *acc += x_j * (f64::from(u) + e_hat_j * d);
+            }
+        }
+        if rupee && s.restart_average {
+            for &j in s.touched {
+                let range = self.row(j as usize);
+                self.rows[range][3 * w..4 * w].fill(0.0);
+            }
+            for x in [&mut self.f, &mut self.ed, &mut self.kt, &mut self.dx] {
+                x.fill(0.0);
             }
         }
         // The scalars of each demon: δ, the lazy coefficients, the running dot products.
@@ -225,6 +230,14 @@ impl GtdBlock {
                 self.f[i] += b;
                 kappa_h_hat[i] = k;
                 self.rupee[i] = (s.sigma_new * self.kt[i]).abs().sqrt();
+            }
+            // Checked before a fold can spread a non-finite coefficient into the rows.
+            let coefficients = [self.d[i], self.g[i], self.g_hat[i], self.f[i], self.kt[i]];
+            if !coefficients.iter().all(|c| c.is_finite()) {
+                self.status[i] = DemonStatus::Diverged {
+                    tick: s.tick,
+                    fault: Fault::NonFiniteWeights,
+                };
             }
         }
         // Pass 3: the sparse part of the h (and ĥ) updates, on the rows of x_t.
@@ -417,6 +430,8 @@ pub(super) struct GtdGroup {
     /// RUPEE's shared EMA weight `τ` and the scale `σ` of `d̄ = σ d̃`.
     tau: f64,
     sigma: f64,
+    /// Set when the termination failed: every demon of the group is frozen.
+    faulted: bool,
 }
 
 impl GtdGroup {
@@ -436,11 +451,13 @@ impl GtdGroup {
             started: false,
             tau: 0.0,
             sigma: 1.0,
+            faulted: false,
         }
     }
 
-    /// Queues a demon; returns its column in the group.
+    /// Queues a demon (before the first tick); returns its column in the group.
     pub fn push(&mut self, demon: GtdDemon) -> usize {
+        debug_assert!(!self.started, "demons join a group before its first tick");
         self.pending.push(demon);
         self.pending.len() - 1
     }
@@ -471,6 +488,7 @@ impl GtdGroup {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     pub fn tick(
         &mut self,
         step: &Step<'_>,
@@ -478,7 +496,11 @@ impl GtdGroup {
         rho_t: f64,
         tick: u64,
         parallel: bool,
+        kernel: super::Kernel,
     ) {
+        if self.faulted {
+            return;
+        }
         if !self.started {
             self.lay_out();
             // ẽ_0 = x_0 (the trace before ρ_0), all weights zero.
@@ -492,30 +514,38 @@ impl GtdGroup {
         let c = self.c * rho_t;
         let ex_t: f64 = step.x_t.iter().map(|(j, x_j)| self.e_hat[j] * x_j).sum();
         let gamma_tp1 = self.key.termination.gamma(signals_tp1);
+        if let Some(fault) = super::gamma_fault(gamma_tp1) {
+            for b in &mut self.blocks {
+                super::fault_all(&mut b.status, tick, &fault);
+            }
+            self.faulted = true;
+            return;
+        }
+        let (beta, sigma_new, restart_average) = match self.key.beta_0 {
+            Some(beta_0) => {
+                self.tau = (1.0 - beta_0) * self.tau + beta_0;
+                let beta = beta_0 / self.tau;
+                // β = 1 (the first average, or β₀ = 1) takes the sample whole: d̄ = δe, so
+                // d̃ restarts from zero with σ = 1.
+                if beta >= 1.0 {
+                    (beta, 1.0, true)
+                } else {
+                    (beta, (1.0 - beta) * self.sigma, false)
+                }
+            }
+            None => (0.0, 1.0, false),
+        };
         let c_new = c * gamma_tp1 * self.key.lambda;
         self.ticks_since_fold += 1;
         let advance = if c_new == 0.0 {
             Advance::Reset
         } else if !(C_MIN..=1.0 / C_MIN).contains(&c_new)
             || self.ticks_since_fold >= MAX_TICKS_BETWEEN_FOLDS
+            || sigma_new < SIGMA_MIN
         {
             Advance::Fold
         } else {
             Advance::Normal
-        };
-        let (beta, sigma_new) = match self.key.beta_0 {
-            Some(beta_0) => {
-                self.tau = (1.0 - beta_0) * self.tau + beta_0;
-                let beta = beta_0 / self.tau;
-                // The first average takes its sample whole: d̄ = δe, so d̃ starts afresh.
-                let sigma_new = if beta >= 1.0 {
-                    1.0
-                } else {
-                    (1.0 - beta) * self.sigma
-                };
-                (beta, sigma_new)
-            }
-            None => (0.0, 1.0),
         };
         let nnz = step.x_tp1.nnz();
         let (mut compensation, mut increment, mut e_hat_new) = (
@@ -567,8 +597,11 @@ impl GtdGroup {
                 e_hat_new: &e_hat_new,
                 beta,
                 sigma_new,
+                restart_average,
+                touched: &self.touched,
                 signals_tp1: *signals_tp1,
                 tick,
+                kernel,
             };
             if parallel {
                 self.blocks.par_iter_mut().for_each(|b| b.tick(&shared));
@@ -600,6 +633,14 @@ impl GtdGroup {
                 }
                 if advance == Advance::Reset {
                     self.support.clear();
+                } else {
+                    // Exactly-zero traces leave the support (their weights are explicit now).
+                    let (e_hat, in_support) = (&self.e_hat, &mut self.in_support);
+                    self.support.retain(|&j| {
+                        let keep = e_hat[j as usize] != 0.0;
+                        in_support[j as usize] = keep;
+                        keep
+                    });
                 }
                 for (k, &j) in step.x_tp1.indices().iter().enumerate() {
                     self.e_hat[j as usize] = e_hat_new[k];
@@ -615,7 +656,7 @@ impl GtdGroup {
                 .iter()
                 .map(|&j| self.e_hat[j as usize].powi(2))
                 .sum();
-            if self.sigma < 1e-6 {
+            if self.sigma < SIGMA_MIN {
                 self.renormalise_sigma();
             }
         }

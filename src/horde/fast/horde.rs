@@ -4,12 +4,14 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
+use super::Kernel;
 use super::gq::{GqDemon, GqGroup, GqKey};
 use super::gtd::{GtdDemon, GtdGroup, GtdKey};
 use super::td::TdGroup;
+use crate::horde::demon_set::{channels_needed, check_demon};
 use crate::horde::{
     DemonId, DemonStatus, HordeError, LearnerKind, LearnerParams, Question, RupeeVec, Signals,
-    StateActionLayout, Step, StepSize, TargetPolicy,
+    SparseVec, SparseVecRef, StateActionLayout, Step, StepSize, TargetPolicy,
 };
 
 /// Where a demon lives.
@@ -48,9 +50,13 @@ pub struct FastHorde {
     gq_policy: Vec<usize>,
     slots: Vec<Slot>,
     by_name: HashMap<String, DemonId>,
-    last_x_tp1: Option<crate::horde::SparseVec>,
+    /// The previous step's `x_tp1` and `obs_tp1`, to check that the stream is contiguous.
+    last: Option<(SparseVec, Vec<f64>)>,
     tick: u64,
     parallel: bool,
+    kernel: Kernel,
+    /// One more than the largest channel index any question reads.
+    channels_needed: usize,
 }
 
 const _: () = {
@@ -75,10 +81,18 @@ impl FastHorde {
             gq_policy: Vec::new(),
             slots: Vec::new(),
             by_name: HashMap::new(),
-            last_x_tp1: None,
+            last: None,
             tick: 0,
             parallel: true,
+            kernel: Kernel::Auto.resolve(),
+            channels_needed: 0,
         }
+    }
+
+    /// Runs the block kernels compiled for `kernel` (or `Generic` where the CPU lacks it). All
+    /// give the same results bit for bit; this exists to test that.
+    pub fn set_kernel(&mut self, kernel: Kernel) {
+        self.kernel = kernel.resolve();
     }
 
     /// Updates blocks one by one instead of in parallel (the same results, bit for bit).
@@ -160,9 +174,6 @@ impl FastHorde {
             name: name.clone(),
             message: message.to_owned(),
         };
-        if self.by_name.contains_key(&name) {
-            return Err(invalid("a demon of this name already exists"));
-        }
         if !Self::supports(&question, kind) || (rupee.is_some() && kind != LearnerKind::Gtd) {
             return Err(invalid(
                 "the fast path learns on-policy TD(λ), GTD(λ) on behaviour, constant or Gibbs \
@@ -173,21 +184,18 @@ impl FastHorde {
         if self.tick > 0 {
             return Err(invalid("demons must be added before the first step"));
         }
-        match &question.policy {
-            TargetPolicy::Constant(a) if *a >= self.layout.n_actions => {
-                return Err(HordeError::InvalidAction {
-                    action: *a,
-                    n_actions: self.layout.n_actions,
-                });
-            }
-            TargetPolicy::Gibbs(g) if g.theta.len() != self.layout.n() => {
-                return Err(invalid(
-                    "its Gibbs policy does not match the state-action space",
-                ));
-            }
-            _ => {}
-        }
-        let checked = params.check()?;
+        // The fast path takes no demon that reads another, so no kinds need looking up.
+        let checked = check_demon(
+            self.layout,
+            DemonId(self.slots.len()),
+            &name,
+            self.by_name.contains_key(&name),
+            &question,
+            kind,
+            params,
+            |_| None,
+        )?;
+        self.channels_needed = self.channels_needed.max(channels_needed(&question));
         let n = self.layout.n_state;
         let place = match kind {
             LearnerKind::Td => {
@@ -273,18 +281,14 @@ impl FastHorde {
                 step.x_tp1.len(),
             )));
         }
-        if step.a_t >= self.layout.n_actions {
-            return Err(HordeError::InvalidAction {
-                action: step.a_t,
-                n_actions: self.layout.n_actions,
-            });
-        }
-        if let Some(last) = &self.last_x_tp1
-            && last != step.x_t
+        crate::horde::demon_set::check_step(step, self.layout, self.channels_needed)?;
+        let same_bits = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        if let Some((x, obs)) = &self.last
+            && (x != step.x_t || !same_bits(obs, step.obs_t))
         {
-            return Err(HordeError::DimensionMismatch(
-                "the fast Horde needs a contiguous stream: x_t must be the previous x_tp1".into(),
-            ));
+            return Err(HordeError::DiscontiguousStream);
         }
         self.tick += 1;
         let signals_tp1 = Signals {
@@ -292,9 +296,14 @@ impl FastHorde {
             features: step.x_tp1,
             predictions: &[],
         };
-        let (tick, parallel, layout) = (self.tick, self.parallel, self.layout);
-        // ρ_t, and π(·|S_{t+1}) where GQ(λ) needs it, once per distinct target policy.
-        let probabilities = |p: &TargetPolicy, x: &crate::horde::SparseVec| match p {
+        let signals_t = Signals {
+            channels: step.obs_t,
+            features: step.x_t,
+            predictions: &[],
+        };
+        let (tick, parallel, layout, kernel) = (self.tick, self.parallel, self.layout, self.kernel);
+        // ρ_t, and x̄' where GQ(λ) needs it, once per distinct target policy.
+        let probabilities = |p: &TargetPolicy, x: &SparseVec| match p {
             TargetPolicy::Behaviour => None,
             TargetPolicy::Constant(a) => {
                 let mut pi = vec![0.0; layout.n_actions];
@@ -304,74 +313,82 @@ impl FastHorde {
             TargetPolicy::Gibbs(g) => Some(g.probabilities(x, layout)),
             TargetPolicy::Greedy(_) => unreachable!("the fast path takes no greedy targets"),
         };
-        let (rho, pi_tp1): (Vec<f64>, Vec<Vec<f64>>) = self
-            .policies
-            .par_iter()
-            .zip(&self.policy_needs_next)
-            .map(|(p, &needs_next)| {
-                let rho = probabilities(p, step.x_t).map_or(1.0, |pi| pi[step.a_t] / step.mu_t);
-                let next = if needs_next {
-                    probabilities(p, step.x_tp1).unwrap_or_default()
-                } else {
-                    Vec::new()
-                };
-                (rho, next)
-            })
-            .unzip();
-        let signals_t = Signals {
-            channels: step.obs_t,
-            features: step.x_t,
-            predictions: &[],
+        let x_tp1_actions = if self.gq.is_empty() {
+            Vec::new()
+        } else {
+            layout.all_actions(step.x_tp1)
+        };
+        let per_policy = |(p, &needs_next): (&TargetPolicy, &bool)| {
+            let rho = probabilities(p, step.x_t).map_or(1.0, |pi| pi[step.a_t] / step.mu_t);
+            let x_bar = needs_next.then(|| {
+                let pi = probabilities(p, step.x_tp1).expect("GQ(λ) targets are not the behaviour");
+                SparseVec::weighted_sum(
+                    layout.n(),
+                    pi.iter()
+                        .zip(&x_tp1_actions)
+                        .map(|(&p, x)| (p, SparseVecRef(x))),
+                )
+            });
+            (rho, x_bar)
+        };
+        let (rho, x_bar): (Vec<f64>, Vec<Option<SparseVec>>) = if parallel {
+            self.policies
+                .par_iter()
+                .zip(&self.policy_needs_next)
+                .map(per_policy)
+                .unzip()
+        } else {
+            self.policies
+                .iter()
+                .zip(&self.policy_needs_next)
+                .map(per_policy)
+                .unzip()
         };
         let (gtd_policy, gq_policy) = (&self.gtd_policy, &self.gq_policy);
+        let td = |g: &mut TdGroup| g.tick(step, &signals_tp1, tick, parallel, kernel);
+        let gtd = |(k, g): (usize, &mut GtdGroup)| {
+            g.tick(
+                step,
+                &signals_tp1,
+                rho[gtd_policy[k]],
+                tick,
+                parallel,
+                kernel,
+            )
+        };
+        let gq = |(k, g): (usize, &mut GqGroup)| {
+            let p = gq_policy[k];
+            let x_bar = x_bar[p].as_ref().expect("computed for GQ(λ) policies");
+            g.tick(
+                step,
+                &signals_t,
+                &signals_tp1,
+                rho[p],
+                x_bar,
+                tick,
+                parallel,
+                kernel,
+            )
+        };
         if parallel {
-            self.td
-                .par_iter_mut()
-                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
-            self.gtd
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(k, g)| g.tick(step, &signals_tp1, rho[gtd_policy[k]], tick, parallel));
-            self.gq.par_iter_mut().enumerate().for_each(|(k, g)| {
-                let p = gq_policy[k];
-                g.tick(
-                    step,
-                    &signals_t,
-                    &signals_tp1,
-                    rho[p],
-                    &pi_tp1[p],
-                    tick,
-                    parallel,
-                )
-            });
+            self.td.par_iter_mut().for_each(td);
+            self.gtd.par_iter_mut().enumerate().for_each(gtd);
+            self.gq.par_iter_mut().enumerate().for_each(gq);
         } else {
-            self.td
-                .iter_mut()
-                .for_each(|g| g.tick(step, &signals_tp1, tick, parallel));
-            self.gtd
-                .iter_mut()
-                .enumerate()
-                .for_each(|(k, g)| g.tick(step, &signals_tp1, rho[gtd_policy[k]], tick, parallel));
-            self.gq.iter_mut().enumerate().for_each(|(k, g)| {
-                let p = gq_policy[k];
-                g.tick(
-                    step,
-                    &signals_t,
-                    &signals_tp1,
-                    rho[p],
-                    &pi_tp1[p],
-                    tick,
-                    parallel,
-                )
-            });
+            self.td.iter_mut().for_each(td);
+            self.gtd.iter_mut().enumerate().for_each(gtd);
+            self.gq.iter_mut().enumerate().for_each(gq);
         }
-        match &mut self.last_x_tp1 {
-            Some(last) => last.clone_from(step.x_tp1),
-            None => self.last_x_tp1 = Some(step.x_tp1.clone()),
+        match &mut self.last {
+            Some((x, obs)) => {
+                x.clone_from(step.x_tp1);
+                obs.clear();
+                obs.extend_from_slice(step.obs_tp1);
+            }
+            None => self.last = Some((step.x_tp1.clone(), step.obs_tp1.to_vec())),
         }
         Ok(())
     }
-
     /// Number of demons.
     pub fn len(&self) -> usize {
         self.slots.len()

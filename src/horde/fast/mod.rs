@@ -102,6 +102,101 @@ mod gtd;
 mod horde;
 mod td;
 
+/// Which compiled version of the block kernels a [`FastHorde`] runs. They are the same code
+/// compiled for different vector instruction sets; with no fused multiply-adds written out the
+/// compiler may not contract `a * b + c`, so all of them give the same results, bit for bit
+/// (`tests/fast_horde.rs` checks it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Kernel {
+    /// The widest the CPU supports.
+    #[default]
+    Auto,
+    /// Baseline x86-64 (SSE2) or whatever the target has.
+    Generic,
+    /// AVX2.
+    Avx2,
+    /// AVX-512F.
+    Avx512,
+}
+
+impl Kernel {
+    /// True when this CPU can run the kernel.
+    pub fn available(self) -> bool {
+        match self {
+            Kernel::Auto | Kernel::Generic => true,
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => std::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => std::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The concrete kernel to run: `Auto` becomes the widest available one, and a kernel the CPU
+    /// cannot run becomes `Generic`.
+    pub(crate) fn resolve(self) -> Kernel {
+        match self {
+            Kernel::Auto if Kernel::Avx512.available() => Kernel::Avx512,
+            Kernel::Auto if Kernel::Avx2.available() => Kernel::Avx2,
+            Kernel::Auto => Kernel::Generic,
+            k if k.available() => k,
+            _ => Kernel::Generic,
+        }
+    }
+}
+
+/// Runs `$kernel` (a method of `$block` taking `$shared`) compiled for the resolved kernel.
+macro_rules! dispatch {
+    ($block:expr, $shared:expr) => {
+        match $shared.kernel {
+            #[cfg(target_arch = "x86_64")]
+            $crate::horde::fast::Kernel::Avx512 => {
+                // SAFETY: `Kernel::resolve` picks AVX-512 only when the CPU supports it.
+                unsafe { $block.tick_avx512($shared) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            $crate::horde::fast::Kernel::Avx2 => {
+                // SAFETY: `Kernel::resolve` picks AVX2 only when the CPU supports it.
+                unsafe { $block.tick_avx2($shared) }
+            }
+            _ => $block.tick_kernel($shared),
+        }
+    };
+}
+pub(crate) use dispatch;
+
+/// The fault of a group whose termination gave `gamma` (outside [0, 1] or not a number), as
+/// the reference `DemonSet` reports it.
+pub(crate) fn gamma_fault(gamma: f64) -> Option<crate::horde::Fault> {
+    use crate::horde::Fault;
+    if (0.0..=1.0).contains(&gamma) {
+        None
+    } else if gamma.is_finite() {
+        Some(Fault::GammaOutOfRange(gamma))
+    } else {
+        Some(Fault::NonFiniteSignal {
+            what: "termination γ",
+            value: gamma,
+        })
+    }
+}
+
+/// Marks every learning demon of `status` as diverged with `fault` at `tick`.
+pub(crate) fn fault_all(
+    status: &mut [crate::horde::DemonStatus],
+    tick: u64,
+    fault: &crate::horde::Fault,
+) {
+    use crate::horde::DemonStatus;
+    for s in status.iter_mut().filter(|s| **s == DemonStatus::Learning) {
+        *s = DemonStatus::Diverged {
+            tick,
+            fault: fault.clone(),
+        };
+    }
+}
+
 pub use gq::GQ_BLOCK;
 pub use gtd::GTD_BLOCK;
 pub use horde::FastHorde;

@@ -44,6 +44,7 @@ struct Shared<'a> {
     e_hat_new: &'a [f64],
     signals_tp1: Signals<'a>,
     tick: u64,
+    kernel: super::Kernel,
 }
 
 impl Block {
@@ -68,19 +69,7 @@ impl Block {
     /// are the same code compiled twice; without fused multiply-adds written out, the compiler
     /// may not contract `a * b + c`, so both give the same results, bit for bit.
     fn tick(&mut self, s: &Shared<'_>) {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            unsafe { self.tick_avx512(s) };
-            return;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { self.tick_avx2(s) };
-            return;
-        }
-        self.tick_kernel(s);
+        super::dispatch!(self, s)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -132,6 +121,13 @@ impl Block {
             };
             self.delta[i] = delta;
             self.d[i] += alpha * delta * s.c;
+            // Checked before a fold can spread a non-finite D into U and zero it.
+            if !self.d[i].is_finite() {
+                self.status[i] = DemonStatus::Diverged {
+                    tick: s.tick,
+                    fault: Fault::NonFiniteWeights,
+                };
+            }
         }
         // Fold: make every weight in the trace's support explicit.
         if let Some(support) = s.fold {
@@ -184,6 +180,8 @@ pub(super) struct TdGroup {
     in_support: Vec<bool>,
     ticks_since_fold: u64,
     started: bool,
+    /// Set when the termination failed: every demon of the group is frozen.
+    faulted: bool,
 }
 
 impl TdGroup {
@@ -198,6 +196,7 @@ impl TdGroup {
             in_support: vec![false; n],
             ticks_since_fold: 0,
             started: false,
+            faulted: false,
         }
     }
 
@@ -220,11 +219,28 @@ impl TdGroup {
         self.started = true;
     }
 
-    pub fn tick(&mut self, step: &Step<'_>, signals_tp1: &Signals<'_>, tick: u64, parallel: bool) {
+    pub fn tick(
+        &mut self,
+        step: &Step<'_>,
+        signals_tp1: &Signals<'_>,
+        tick: u64,
+        parallel: bool,
+        kernel: super::Kernel,
+    ) {
+        if self.faulted {
+            return;
+        }
         if !self.started {
             self.start(step.x_t);
         }
         let gamma_tp1 = self.termination.gamma(signals_tp1);
+        if let Some(fault) = super::gamma_fault(gamma_tp1) {
+            for b in &mut self.blocks {
+                super::fault_all(&mut b.status, tick, &fault);
+            }
+            self.faulted = true;
+            return;
+        }
         // The decay of the next trace, e_{t+1} = γ_{t+1} λ e_t + x_{t+1}.
         let decay = gamma_tp1 * self.lambda;
         let c_new = self.c * decay;
@@ -256,6 +272,7 @@ impl TdGroup {
                 e_hat_new: &e_hat_new,
                 signals_tp1: *signals_tp1,
                 tick,
+                kernel,
             };
             if parallel {
                 self.blocks.par_iter_mut().for_each(|b| b.tick(&shared));
@@ -274,6 +291,14 @@ impl TdGroup {
                 for &j in &self.support {
                     self.e_hat[j as usize] *= c_new;
                 }
+                // Features whose trace has decayed to exactly zero leave the support: their
+                // weights are explicit now, so this is exact and keeps later folds small.
+                let (e_hat, in_support) = (&self.e_hat, &mut self.in_support);
+                self.support.retain(|&j| {
+                    let keep = e_hat[j as usize] != 0.0;
+                    in_support[j as usize] = keep;
+                    keep
+                });
             }
             self.c = 1.0;
             self.ticks_since_fold = 0;
@@ -294,8 +319,9 @@ impl TdGroup {
             .collect()
     }
 
-    /// Adds a demon; returns its column in the group.
+    /// Adds a demon (before the first tick); returns its column in the group.
     pub fn push(&mut self, cumulant: Cumulant, alpha: StepSize) -> usize {
+        debug_assert!(!self.started, "demons join a group before its first tick");
         let n = self.e_hat.len();
         if self.blocks.last().is_none_or(|b| b.len() == BLOCK) {
             self.blocks.push(Block::new(n));
