@@ -188,7 +188,7 @@ pub fn nexting_params() -> LearnerParams {
 /// Either implementation behind one interface, for measuring.
 pub enum BenchHorde {
     Reference(DemonSet),
-    Fast(FastHorde),
+    Fast(Box<FastHorde>),
 }
 
 impl BenchHorde {
@@ -231,7 +231,7 @@ impl BenchHorde {
                 for (name, q) in questions {
                     set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
                 }
-                BenchHorde::Fast(set)
+                BenchHorde::Fast(Box::new(set))
             }
         })
     }
@@ -257,7 +257,7 @@ impl BenchHorde {
                 for (name, q) in questions {
                     set.add(name, q, LearnerKind::Td, &params)?;
                 }
-                BenchHorde::Fast(set)
+                BenchHorde::Fast(Box::new(set))
             }
         })
     }
