@@ -217,7 +217,7 @@ fn fast_parallel_is_bit_identical_to_serial() {
 }
 
 #[test]
-fn negating_weights_negates_predictions_exactly() {
+fn negating_weights_negates_predictions() {
     let ticks = stream(13, 600);
     let mut fast = FastHorde::new(N, 1);
     let mut reference = DemonSet::new(N, 1);
@@ -229,8 +229,13 @@ fn negating_weights_negates_predictions_exactly() {
     }
     for (t, w) in ticks.windows(2).enumerate() {
         if t == 300 {
+            let before = fast.predictions();
             fast.negate_weights();
             reference.negate_weights();
+            // Right after, every prediction is exactly the negative of the one before.
+            for (b, a) in before.iter().zip(fast.predictions()) {
+                assert_eq!((-b).to_bits(), a.to_bits());
+            }
         }
         fast.step(&step(&w[0], &w[1])).unwrap();
         reference.step(&step(&w[0], &w[1])).unwrap();
@@ -551,4 +556,219 @@ fn fast_gq_matches_the_reference_learners() {
             scale[k]
         );
     }
+}
+
+/// Groups large enough to fill several blocks (70 TD(λ) demons: 64 + 6; 40 GTD(λ) and 40
+/// GQ(λ): 32 + 8), checked against the reference, and run with every kernel this CPU has and
+/// serially: all must give the same bits.
+#[test]
+fn full_blocks_every_kernel_and_serial_runs_agree() {
+    use horde_twin::horde::TargetPolicy;
+    use horde_twin::horde::fast::Kernel;
+    const ACTIONS: usize = 3;
+    let ticks = stream(41, 1500);
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let actions: Vec<usize> = (0..ticks.len())
+        .map(|_| rng.random_range(0..ACTIONS))
+        .collect();
+    let populate = |h: &mut dyn FnMut(String, Question, LearnerKind, LearnerParams)| {
+        let gamma = Termination::constant(0.9).unwrap();
+        for k in 0..70 {
+            let q = Question::on_policy(Cumulant::Feature(3 * k), gamma.clone());
+            let p = LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9);
+            h(format!("td {k}"), q, LearnerKind::Td, p);
+        }
+        for k in 0..40 {
+            let q = Question {
+                cumulant: Cumulant::Feature(5 * k),
+                termination: gamma.clone(),
+                policy: TargetPolicy::Constant(1),
+            };
+            let p = LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9)
+                .with_alpha_h(StepSize::PerActiveFeature(0.01));
+            h(format!("gtd {k}"), q.clone(), LearnerKind::Gtd, p);
+            h(format!("gq {k}"), q, LearnerKind::Gq, p);
+        }
+    };
+    let fast_with = |kernel: Kernel, parallel: bool| {
+        let mut h = FastHorde::new(N, ACTIONS);
+        h.set_kernel(kernel);
+        h.set_parallel(parallel);
+        populate(&mut |name, q, kind, p| {
+            h.add(name, q, kind, &p).unwrap();
+        });
+        h
+    };
+    let mut reference = DemonSet::new(N, ACTIONS);
+    populate(&mut |name, q, kind, p| {
+        reference.add(name, q, kind, &p).unwrap();
+    });
+    let mut runs: Vec<(String, FastHorde)> = vec![("auto".into(), fast_with(Kernel::Auto, true))];
+    runs.push(("serial".into(), fast_with(Kernel::Auto, false)));
+    for kernel in [Kernel::Generic, Kernel::Avx2, Kernel::Avx512] {
+        if kernel.available() {
+            runs.push((format!("{kernel:?}"), fast_with(kernel, true)));
+        }
+    }
+    assert_eq!(runs[0].1.groups(), 3);
+    let mut worst: f64 = 0.0;
+    for (t, w) in ticks.windows(2).enumerate() {
+        let s = Step {
+            a_t: actions[t],
+            mu_t: 1.0 / ACTIONS as f64,
+            ..step(&w[0], &w[1])
+        };
+        reference.step(&s).unwrap();
+        for (_, h) in runs.iter_mut() {
+            h.step(&s).unwrap();
+        }
+        let bits = |h: &FastHorde| {
+            h.predictions()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        };
+        let first = bits(&runs[0].1);
+        for (name, h) in &runs[1..] {
+            assert_eq!(bits(h), first, "{name} differs from auto at tick {t}");
+        }
+        for (f, r) in runs[0].1.predictions().iter().zip(reference.predictions()) {
+            worst = worst.max((f - r).abs() / (1.0 + r.abs()));
+        }
+    }
+    println!(
+        "{} runs ({}) agree bit for bit; largest relative gap to the reference {worst:.2e}",
+        runs.len(),
+        runs.iter()
+            .map(|(n, _)| n.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    assert!(worst <= TOL);
+    assert_eq!(runs[0].1.diverged().count(), 0);
+}
+
+/// RUPEE's average with β₀ = 1 (the instantaneous δe) and 0.5 (σ shrinks fast, so it must be
+/// folded back often), on slowly decaying traces (γλ = 0.99).
+#[test]
+fn rupee_with_large_beta_0_matches_the_reference() {
+    use horde_twin::horde::RupeeVec;
+    let ticks = stream(51, 1500);
+    let mut fast = FastHorde::new(N, 1);
+    let mut reference = DemonSet::new(N, 1);
+    let mut ids = Vec::new();
+    for (k, beta_0) in [1.0, 0.5, 0.05].into_iter().enumerate() {
+        let q = Question::on_policy(Cumulant::Channel(k), Termination::constant(0.99).unwrap());
+        let p = LearnerParams::new(StepSize::PerActiveFeature(0.02), 1.0)
+            .with_alpha_h(StepSize::PerActiveFeature(0.002));
+        let alpha_hat = StepSize::PerActiveFeature(0.1);
+        let name = format!("β₀ = {beta_0}");
+        ids.push(
+            fast.add_with_rupee(name.clone(), q.clone(), &p, alpha_hat, beta_0)
+                .unwrap(),
+        );
+        let r = reference.add(name, q, LearnerKind::Gtd, &p).unwrap();
+        reference
+            .monitor_rupee(r, RupeeVec::new(N, alpha_hat, beta_0).unwrap())
+            .unwrap();
+    }
+    let (mut worst, mut scale) = (vec![0.0f64; 3], vec![0.0f64; 3]);
+    for w in ticks.windows(2) {
+        let s = step(&w[0], &w[1]);
+        fast.step(&s).unwrap();
+        reference.step(&s).unwrap();
+        for &id in &ids {
+            let (f, r) = (
+                fast.rupee(id).unwrap(),
+                reference.demon(id).rupee().unwrap(),
+            );
+            worst[id.0] = worst[id.0].max((f * f - r * r).abs());
+            scale[id.0] = scale[id.0].max(r * r);
+        }
+    }
+    for &id in &ids {
+        let relative = worst[id.0] / scale[id.0];
+        println!(
+            "{}: RUPEE² off by {relative:.2e} of its largest value",
+            fast.name(id)
+        );
+        assert!(fast.rupee(id).unwrap().is_finite());
+        assert!(relative <= 1e-3, "{}: {relative}", fast.name(id));
+    }
+}
+
+#[test]
+fn a_bad_termination_freezes_only_its_group() {
+    let ticks = stream(61, 300);
+    let mut fast = FastHorde::new(N, 1);
+    let bad = Termination::Function(Expression::over_channels("Light0 * 3", &CHANNELS).unwrap());
+    let p = LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9);
+    let broken = fast
+        .add(
+            "broken",
+            Question::on_policy(Cumulant::Channel(1), bad),
+            LearnerKind::Td,
+            &p,
+        )
+        .unwrap();
+    let fine = fast
+        .add(
+            "fine",
+            Question::on_policy(Cumulant::Channel(1), Termination::constant(0.9).unwrap()),
+            LearnerKind::Td,
+            &p,
+        )
+        .unwrap();
+    for w in ticks.windows(2) {
+        fast.step(&step(&w[0], &w[1])).unwrap();
+    }
+    assert!(matches!(
+        fast.status(broken),
+        DemonStatus::Diverged {
+            fault: horde_twin::horde::Fault::GammaOutOfRange(_),
+            ..
+        }
+    ));
+    assert_eq!(fast.status(fine), &DemonStatus::Learning);
+    assert!(fast.prediction(fine).is_finite());
+}
+
+#[test]
+fn bad_steps_are_errors() {
+    let ticks = stream(71, 4);
+    let mut fast = FastHorde::new(N, 2);
+    let q = Question::on_policy(Cumulant::Channel(2), Termination::constant(0.9).unwrap());
+    fast.add(
+        "td",
+        q,
+        LearnerKind::Td,
+        &LearnerParams::new(StepSize::Constant(0.01), 0.9),
+    )
+    .unwrap();
+    let zero_mu = Step {
+        mu_t: 0.0,
+        ..step(&ticks[0], &ticks[1])
+    };
+    assert!(fast.step(&zero_mu).unwrap_err().to_string().contains("μ"));
+    fast.step(&step(&ticks[0], &ticks[1])).unwrap();
+    // Same features, other readings: not the stream the Horde saw.
+    let mut other = ticks[1].obs.clone();
+    other[0] += 0.25;
+    let wrong = Step {
+        obs_t: &other,
+        ..step(&ticks[1], &ticks[2])
+    };
+    assert!(matches!(
+        fast.step(&wrong),
+        Err(horde_twin::horde::HordeError::DiscontiguousStream)
+    ));
+    let short = [0.5];
+    let too_short = Step {
+        obs_tp1: &short,
+        ..step(&ticks[1], &ticks[2])
+    };
+    assert!(
+        fast.step(&too_short).is_err(),
+        "the demon reads channel 2 of 1"
+    );
 }

@@ -502,3 +502,59 @@ fn the_horde_puts_what_it_can_on_the_fast_path_and_agrees_with_the_reference() {
         .is_err()
     );
 }
+
+#[test]
+fn followers_of_a_diverged_control_demon_are_faulted_not_misled() {
+    let ticks = stream(7, 300);
+    let mut set = DemonSet::new(N, ACTIONS);
+    // A control demon with an enormous step size diverges quickly.
+    let control = set
+        .add_control(
+            "wild control",
+            Cumulant::Channel(0),
+            Termination::constant(0.99).unwrap(),
+            &LearnerParams::new(StepSize::Constant(100.0), 0.9),
+        )
+        .unwrap();
+    let follower = set
+        .add(
+            "follower",
+            Question {
+                cumulant: Cumulant::Channel(1),
+                termination: Termination::constant(0.5).unwrap(),
+                policy: TargetPolicy::Greedy(control),
+            },
+            LearnerKind::Gtd,
+            &gtd_params(),
+        )
+        .unwrap();
+    run(&mut set, &ticks);
+    assert!(matches!(
+        set.demon(control).status(),
+        DemonStatus::Diverged { .. }
+    ));
+    match set.demon(follower).status() {
+        DemonStatus::Diverged {
+            fault: Fault::NonFiniteSignal { what, .. },
+            ..
+        } => assert!(what.contains('ρ'), "{what}"),
+        other => panic!("the follower should be faulted on ρ, not {other:?}"),
+    }
+}
+
+#[test]
+fn a_zero_behaviour_probability_is_an_error() {
+    let ticks = stream(8, 3);
+    let mut set = mixed_horde();
+    let err = set
+        .step(&horde_twin::horde::Step {
+            x_t: &ticks[0].x,
+            x_tp1: &ticks[1].x,
+            obs_t: &ticks[0].obs,
+            obs_tp1: &ticks[1].obs,
+            a_t: 0,
+            mu_t: 0.0,
+        })
+        .unwrap_err();
+    assert!(err.to_string().contains("μ"), "{err}");
+}

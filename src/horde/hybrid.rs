@@ -1,7 +1,8 @@
 //! [`Horde`]: the demon set a runner uses. Each demon goes to the fast path when it can
 //! ([`FastHorde::supports`]), and to the reference [`DemonSet`] otherwise — a demon whose
-//! prediction another question reads, a control demon, a GQ(λ) or HTD(λ) demon, a TD(λ) demon
-//! monitored by RUPEE or UDE. The placement is made at the first step, when every question is
+//! prediction another question reads, a control demon, a true online TD(λ), HTD(λ), GTD2,
+//! LSTD(λ) or off-policy TD(λ) demon, a UDE-monitored demon, a RUPEE-monitored demon that is not
+//! GTD(λ). The placement is made at the first step, when every question is
 //! known; until then demons are only described and checked.
 
 use std::collections::HashMap;

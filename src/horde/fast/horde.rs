@@ -28,8 +28,9 @@ struct Slot {
     place: Place,
 }
 
-/// A Horde on the fast path: on-policy TD(λ) demons, and GTD(λ) demons (optionally monitored
-/// by RUPEE_vec) on constant-action, Gibbs or behaviour target policies. Demons with the same
+/// A Horde on the fast path: on-policy TD(λ) demons, GTD(λ) demons (optionally monitored by
+/// RUPEE_vec) on constant-action, Gibbs or behaviour target policies, and GQ(λ) demons on
+/// constant-action or Gibbs target policies. Demons with the same
 /// features, termination, λ and target policy share one trace; weights are lazy `f32` rows, so
 /// a tick costs in proportion to the active features.
 ///

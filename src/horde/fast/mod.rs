@@ -1,6 +1,7 @@
-//! The fast Horde: TD(λ) demons grouped by what they can share, with weights stored
-//! feature-major in `f32`, and exact accumulating traces whose cost per tick is proportional to
-//! the number of *active* features, not to `n`.
+//! The fast Horde: TD(λ), GTD(λ) (with RUPEE_vec) and GQ(λ) demons grouped by what they can
+//! share, with weights stored feature-major in `f32`, and exact accumulating traces whose cost
+//! per tick is proportional to the number of *active* features, not to `n`. GQ(λ)'s variant of
+//! the scheme is described in its own file (`gq.rs`).
 //!
 //! # Sharing one trace
 //!
@@ -87,7 +88,8 @@
 //! `U` holds the bulk of the state (`n × demons` numbers: 2.2 GB for 90 000 nexting demons in
 //! `f32`, 4.4 GB in `f64`) and the bandwidth of a tick is the bytes of the active rows, so `f32`
 //! halves both. All arithmetic is done in `f64`; `U` is rounded to `f32` only when a row is
-//! written (when its feature joins the trace, and at folds), with a relative error of about
+//! written — on every tick its feature is active (the passes that add it to the trace and apply
+//! the sparse corrections) and at folds — with a relative error of about
 //! `2⁻²⁴ ≈ 6·10⁻⁸` of the stored value. The stored value is `w − ê D`, and between folds `ê`
 //! can reach `1/C_MIN` times the number of times the feature joined the trace, so each write
 //! rounds a number up to that many times larger than the weight: `C_MIN` trades the cost of
