@@ -288,10 +288,17 @@ pub struct Measurement {
     pub ticks_measured: usize,
     /// Median wall time of one tick, in milliseconds.
     pub median_ms_per_tick: f64,
+    /// Mean and 99th-percentile tick time (the fast path's folds make its ticks uneven).
+    pub mean_ms_per_tick: f64,
+    pub p99_ms_per_tick: f64,
     /// `demons / median tick time`.
     pub demon_updates_per_second: f64,
-    /// The process's peak resident memory (`VmHWM`), when the platform reports it.
+    /// The process's peak resident memory (`VmHWM`), when the platform reports it. Pages of
+    /// weights no feature has touched yet are not resident, so for the fast path this can be
+    /// less than [`state_bytes`](Self::state_bytes).
     pub peak_rss_bytes: Option<u64>,
+    /// Bytes of learning state allocated (the fast path's; `None` for the reference).
+    pub state_bytes: Option<usize>,
 }
 
 /// Measures `implementation` on `demons` demons of `workload`: `warmup` ticks, then ticks until at
@@ -316,9 +323,15 @@ pub fn measure(
         a_t: ticks[t].action,
         mu_t: 1.0 / ACTIONS as f64,
     };
-    for t in 0..warmup {
-        horde.step(&step(t))?;
+    // Warm up for `warmup` ticks, or 20 s, whichever comes first: the fast path's folds grow
+    // with the trace's support, which needs a few hundred ticks to reach its steady size.
+    let warmup_started = Instant::now();
+    let mut warmed = 0;
+    while warmed < warmup && warmup_started.elapsed().as_secs_f64() < 20.0 {
+        horde.step(&step(warmed))?;
+        warmed += 1;
     }
+    let warmup = warmed;
     let mut times = Vec::new();
     let started = Instant::now();
     let mut t = warmup;
@@ -330,19 +343,27 @@ pub fn measure(
         times.push(tick_start.elapsed().as_secs_f64());
         t += 1;
     }
+    let mean = times.iter().sum::<f64>() / times.len() as f64;
     let median = median(&mut times);
+    let p99 = times[((times.len() as f64 * 0.99).ceil() as usize).clamp(1, times.len()) - 1];
     Ok(Measurement {
         workload,
         implementation,
         demons,
         ticks_measured: times.len(),
         median_ms_per_tick: median * 1e3,
+        mean_ms_per_tick: mean * 1e3,
+        p99_ms_per_tick: p99 * 1e3,
         demon_updates_per_second: demons as f64 / median,
+        state_bytes: match &horde {
+            BenchHorde::Reference(_) => None,
+            BenchHorde::Fast(h) => Some(h.state_bytes()),
+        },
         peak_rss_bytes: peak_rss_bytes(),
     })
 }
 
-/// The median of `values` (sorted in place).
+/// The median of `values` (sorted in place; they stay sorted).
 pub fn median(values: &mut [f64]) -> f64 {
     values.sort_by(f64::total_cmp);
     let n = values.len();

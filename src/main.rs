@@ -44,7 +44,7 @@ struct BenchArgs {
     #[arg(long, default_value_t = 3.0)]
     seconds: f64,
     /// Numbers of GTD(λ) + RUPEE_vec demons on 300 Gibbs policies to measure, comma-separated
-    /// (empty to skip).
+    /// (0 to skip).
     #[arg(long, value_delimiter = ',', default_values_t = [2500, 30000])]
     gtd_demons: Vec<usize>,
     /// Skip the reference above this many demons (it needs 100 kB per TD(λ) demon, 240 kB per
@@ -154,22 +154,27 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
         ),
     ];
     for (workload, sizes, title) in sections {
+        // `--gtd-demons 0` (or an empty list) skips a section.
+        let sizes: Vec<usize> = sizes.iter().copied().filter(|&d| d > 0).collect();
         if sizes.is_empty() {
             continue;
         }
         println!("{title}; {threads} threads");
         println!(
-            "{:>7}  {:>10} {:>14} {:>10}  {:>10} {:>14} {:>10}  {:>7}",
+            "{:>7}  {:>9} {:>11} {:>9}  {:>8} {:>8} {:>8} {:>11} {:>9} {:>9}  {:>6}",
             "demons",
             "ref ms",
             "ref upd/s",
             "ref peak",
             "fast ms",
+            "mean",
+            "p99",
             "fast upd/s",
             "fast peak",
+            "state",
             "ratio"
         );
-        for &demons in sizes.iter() {
+        for &demons in &sizes {
             let reference = (demons <= args.reference_up_to)
                 .then(|| run_worker(workload, "reference", demons))
                 .transpose()?;
@@ -183,16 +188,24 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
                 ),
                 None => ("-".into(), "-".into(), "-".into(), "-".into()),
             };
+            let state = fast.state_bytes.map_or("?".to_owned(), |b| {
+                format!("{:.2} GiB", b as f64 / (1u64 << 30) as f64)
+            });
             println!(
-                "{demons:>7}  {r_ms:>10} {r_ups:>14} {r_peak:>10}  {:>10.2} {:>14.3e} {:>10}  {ratio:>7}",
+                "{demons:>7}  {r_ms:>9} {r_ups:>11} {r_peak:>9}  {:>8.2} {:>8.2} {:>8.2} {:>11.3e} {:>9} {state:>9}  {ratio:>6}",
                 fast.median_ms_per_tick,
+                fast.mean_ms_per_tick,
+                fast.p99_ms_per_tick,
                 fast.demon_updates_per_second,
                 gib(&fast),
             );
         }
     }
     println!(
-        "(median over the measured ticks; peak = the measuring process's peak resident memory)"
+        "(ms = median tick; ratio = reference median / fast median; peak = the measuring \
+         process's peak resident memory; state = the fast path's allocated learning state. The \
+         reference also scans every weight for finiteness each tick, about a sixth of its TD(λ) \
+         memory traffic, and evaluates each demon's Gibbs policy itself.)"
     );
     let bandwidth = workload::memory_bandwidth(1 << 30, 2.0);
     println!(
@@ -229,7 +242,7 @@ fn bench_worker(which: &str, args: &BenchArgs) -> Result<ExitCode> {
     let demons = *args.demons.first().context("--worker needs --demons N")?;
     let (warmup, min_ticks, max_ticks) = match implementation {
         Implementation::Reference => (3, 5, 200),
-        Implementation::Fast => (300, 30, 5000),
+        Implementation::Fast => (1000, 30, 5000),
     };
     let m = workload::measure(
         workload,
