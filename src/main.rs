@@ -212,7 +212,7 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
         "memory bandwidth, random 256-byte rows read and written back over 1 GiB: {:.1} GB/s",
         bandwidth / 1e9
     );
-    if let Some(&most) = args.demons.iter().max() {
+    if let Some(&most) = args.demons.iter().filter(|&&d| d > 0).max() {
         let bytes = 2.0 * 457.0 * 4.0 * most as f64;
         println!(
             "a fast TD(λ) tick moves at least 2 × 457 × 4 bytes per demon (its active rows, read \
