@@ -132,7 +132,7 @@ impl GqBlock {
         let w = self.width;
         // Fold: make w and h explicit on the support, resynchronising êᵀh exactly.
         if s.advance != Advance::Normal {
-            let mut r = vec![0.0f64; w];
+            let mut r = [0.0f64; GQ_BLOCK];
             for &j in s.support {
                 let j = j as usize;
                 let e_hat_j = s.e_hat_old[j];
@@ -149,12 +149,12 @@ impl GqBlock {
             }
             self.d.fill(0.0);
             self.g.fill(0.0);
-            self.r = r;
+            self.r.copy_from_slice(&r[..w]);
         }
         self.r.iter_mut().for_each(|r| *r *= s.rescale);
         // A: x_a joins the trace; wᵀx_a and hᵀx_a.
-        let mut v_a = vec![0.0f64; w];
-        let mut hx = vec![0.0f64; w];
+        let mut v_a = [0.0f64; GQ_BLOCK];
+        let mut hx = [0.0f64; GQ_BLOCK];
         for (k, (j, x_j)) in s.x_a.iter().enumerate() {
             let (comp, inc) = (s.compensation[k], s.increment[k]);
             let (e_old, e_new) = (s.e_old_a[k], s.e_new_a[k]);
@@ -178,7 +178,7 @@ impl GqBlock {
             }
         }
         // B: wᵀx̄'.
-        let mut v_bar = vec![0.0f64; w];
+        let mut v_bar = [0.0f64; GQ_BLOCK];
         for (k, (j, x_j)) in s.x_bar_tp1.iter().enumerate() {
             let range = self.row(j);
             let e_hat_j = s.e_new_bar[k];
@@ -187,8 +187,8 @@ impl GqBlock {
             }
         }
         // The scalars.
-        let mut kappa_w = vec![0.0f64; w];
-        let mut kappa_h = vec![0.0f64; w];
+        let mut kappa_w = [0.0f64; GQ_BLOCK];
+        let mut kappa_h = [0.0f64; GQ_BLOCK];
         for i in 0..self.demons.len() {
             if self.status[i] != DemonStatus::Learning {
                 continue;
@@ -235,7 +235,7 @@ impl GqBlock {
             }
         }
         // D: w ← w − α γ'(1−λ)(eᵀh) x̄' on the rows of x̄', and the new wᵀx̄'.
-        let mut prediction = vec![0.0f64; w];
+        let mut prediction = [0.0f64; GQ_BLOCK];
         for (k, (j, x_j)) in s.x_bar_tp1.iter().enumerate() {
             let range = self.row(j);
             let e_hat_j = s.e_new_bar[k];
@@ -250,7 +250,7 @@ impl GqBlock {
                 *acc += x_j * (f64::from(new) + e_hat_j * d);
             }
         }
-        self.prediction = prediction;
+        self.prediction.copy_from_slice(&prediction[..w]);
         for i in 0..self.demons.len() {
             if self.status[i] == DemonStatus::Learning
                 && !(self.prediction[i].is_finite()

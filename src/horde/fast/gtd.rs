@@ -161,7 +161,7 @@ impl GtdBlock {
         let w = self.width;
         let rupee = self.parts == 4;
         // Pass 1: w_tᵀx_{t+1}.
-        let mut v_tp1 = vec![0.0f64; w];
+        let mut v_tp1 = [0.0f64; GTD_BLOCK];
         for (j, x_j) in s.x_tp1.iter() {
             let range = self.row(j);
             let u = &self.rows[range][..w];
@@ -180,9 +180,9 @@ impl GtdBlock {
             }
         }
         // The scalars of each demon: δ, the lazy coefficients, the running dot products.
-        let mut kappa_w = vec![0.0f64; w];
-        let mut kappa_h = vec![0.0f64; w];
-        let mut kappa_h_hat = vec![0.0f64; w];
+        let mut kappa_w = [0.0f64; GTD_BLOCK];
+        let mut kappa_h = [0.0f64; GTD_BLOCK];
+        let mut kappa_h_hat = [0.0f64; GTD_BLOCK];
         for i in 0..self.demons.len() {
             if self.status[i] != DemonStatus::Learning {
                 continue;
@@ -256,9 +256,9 @@ impl GtdBlock {
         // Fold: make every stored vector explicit on the trace's support, and resynchronise the
         // running dot products with ê exactly.
         if s.advance != Advance::Normal {
-            let mut r = vec![0.0f64; w];
-            let mut rh = vec![0.0f64; w];
-            let mut ed = vec![0.0f64; w];
+            let mut r = [0.0f64; GTD_BLOCK];
+            let mut rh = [0.0f64; GTD_BLOCK];
+            let mut ed = [0.0f64; GTD_BLOCK];
             for &j in s.support {
                 let j = j as usize;
                 let e_hat_j = s.e_hat[j];
@@ -267,29 +267,29 @@ impl GtdBlock {
                 let (u, rest) = row.split_at_mut(w);
                 fold_part(u, e_hat_j, &self.d, None);
                 let (h, rest) = rest.split_at_mut(w);
-                fold_part(h, e_hat_j, &self.g, Some(&mut r));
+                fold_part(h, e_hat_j, &self.g, Some(&mut r[..]));
                 if rupee {
                     let (h_hat, p) = rest.split_at_mut(w);
-                    fold_part(h_hat, e_hat_j, &self.g_hat, Some(&mut rh));
-                    fold_part(p, e_hat_j, &self.f, Some(&mut ed));
+                    fold_part(h_hat, e_hat_j, &self.g_hat, Some(&mut rh[..]));
+                    fold_part(p, e_hat_j, &self.f, Some(&mut ed[..]));
                 }
             }
             for c in [&mut self.d, &mut self.g, &mut self.g_hat, &mut self.f] {
                 c.fill(0.0);
             }
-            self.r = r;
-            self.rh = rh;
-            self.ed = ed;
+            self.r.copy_from_slice(&r[..w]);
+            self.rh.copy_from_slice(&rh[..w]);
+            self.ed.copy_from_slice(&ed[..w]);
         }
         for x in [&mut self.r, &mut self.rh, &mut self.ed] {
             x.iter_mut().for_each(|v| *v *= s.rescale);
         }
         // Pass 2: the sparse part of the w update, x_{t+1} joins the trace, and the dot
         // products with x_{t+1} for the next tick, exactly.
-        let mut v = vec![0.0f64; w];
-        let mut hx = vec![0.0f64; w];
-        let mut h_hat_x = vec![0.0f64; w];
-        let mut dx = vec![0.0f64; w];
+        let mut v = [0.0f64; GTD_BLOCK];
+        let mut hx = [0.0f64; GTD_BLOCK];
+        let mut h_hat_x = [0.0f64; GTD_BLOCK];
+        let mut dx = [0.0f64; GTD_BLOCK];
         for (k, (j, x_j)) in s.x_tp1.iter().enumerate() {
             let (comp, inc, e_new) = (s.compensation[k], s.increment[k], s.e_hat_new[k]);
             let e_old = if s.advance == Advance::Normal {
@@ -328,7 +328,7 @@ impl GtdBlock {
                     e_new,
                     x_j,
                     &mut self.rh,
-                    &mut h_hat_x,
+                    &mut h_hat_x[..],
                 );
                 join_part(
                     p,
@@ -343,10 +343,10 @@ impl GtdBlock {
                 );
             }
         }
-        self.v = v;
-        self.hx = hx;
-        self.h_hat_x = h_hat_x;
-        self.dx = dx;
+        self.v.copy_from_slice(&v[..w]);
+        self.hx.copy_from_slice(&hx[..w]);
+        self.h_hat_x.copy_from_slice(&h_hat_x[..w]);
+        self.dx.copy_from_slice(&dx[..w]);
         for i in 0..self.demons.len() {
             if self.status[i] == DemonStatus::Learning
                 && !(self.v[i].is_finite() && self.delta[i].is_finite() && self.r[i].is_finite())
@@ -363,7 +363,7 @@ impl GtdBlock {
 /// `stored ← stored + ê_j · coefficient` (making the vector explicit on row `j`), adding
 /// `ê_j · value` to `dot` when given.
 #[inline(always)]
-fn fold_part(stored: &mut [f32], e_hat_j: f64, coefficient: &[f64], dot: Option<&mut Vec<f64>>) {
+fn fold_part(stored: &mut [f32], e_hat_j: f64, coefficient: &[f64], dot: Option<&mut [f64]>) {
     match dot {
         Some(dot) => {
             for ((s, &c), acc) in stored.iter_mut().zip(coefficient).zip(dot.iter_mut()) {
