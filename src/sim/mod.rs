@@ -1,0 +1,48 @@
+//! The digital twin (DESIGN.md, "Rooms"; SPEC §5): the thesis's pen and the RLAI Critterbot in
+//! it, simulated with rapier, behind the [`Robot`](crate::robot::Robot) seam.
+//!
+//! - [`Pen`] is the world as data (`assets/pen.toml`: walls, room light, lamps, the charging
+//!   dock and its 50 Hz IR pulse, magnetic dipoles, tape, floor surfaces and regions,
+//!   obstacles), validated once; [`World`] is that pen in rapier (Z up, gravity −Z,
+//!   [`PHYSICS_STEP`] = 5 ms) with its lamps and room light switching at run time.
+//! - [`CritterbotModel`] is the robot read from `urdf/critterbot.urdf` (through rapier3d-urdf
+//!   and the urdf-rs it re-exports): the comma-shaped chassis, three omni wheels at the robot
+//!   seam's angles, and every sensor's mount.
+//! - [`SimCritterbot`] implements [`Robot`](crate::robot::Robot): per-wheel DC motors with
+//!   back-EMF and a wheel-velocity PID (voltage, wheel-velocity, X-Y-θ and discrete commands),
+//!   traction along each rim and free rollers across it, floor friction by region, winding
+//!   temperatures with the firmware's overheating cut-out, a battery that sags and drains and
+//!   charges on the dock, and all 56 channels of
+//!   [`critterbot_legend`](crate::robot::critterbot_legend) from physical models (see
+//!   `sensors`). [`SimConfig`] holds every parameter; [`SimConfig::ideal`] switches noise and
+//!   imperfections off. The same seed gives the same observation stream, bit for bit.
+//! - [`RightWallFollower`] and [`RandomWithPersistence`] are behaviours that need only the
+//!   observation (and an RNG).
+//!
+//! This module knows nothing of learning (`horde`); it meets the learner only through the robot
+//! seam.
+
+mod battery;
+mod behaviour;
+mod config;
+mod critterbot;
+mod drive;
+mod error;
+mod model;
+mod motor;
+mod pen;
+mod sensors;
+mod world;
+
+pub use battery::{BatteryParams, ChargeState};
+pub use behaviour::{RandomWithPersistence, RightWallFollower, WallFollowerParams};
+pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
+pub use critterbot::SimCritterbot;
+pub use error::SimError;
+pub use model::{CRITTERBOT_URDF, CritterbotModel, Mount, Wheel};
+pub use motor::{MotorParams, PidParams, ThermalParams};
+pub use pen::{
+    DockData, EarthFieldData, FloorData, LampData, LampSwitch, MagnetData, ObstacleData, Pen,
+    PenData, RLAI_PEN_TOML, RegionData, RoomData, RoomSwitch, SurfaceData, TapeData, WallData,
+};
+pub use world::{PHYSICS_STEP, World};
