@@ -43,7 +43,7 @@ impl Default for BatteryParams {
             initial_charge: 1.0,
             full_voltage: 26.0,
             empty_voltage: 22.0,
-            internal_resistance: 0.25,
+            internal_resistance: 0.4,
             electronics_current: 0.45,
             driver_efficiency: 0.85,
             charge_current: 1.5,

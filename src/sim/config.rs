@@ -139,6 +139,11 @@ pub struct RealismParams {
     /// board polls in turn), so that the dock's 50 Hz pulse is caught at a random phase.
     /// Off: every reading at the cycle's end.
     pub sample_jitter: bool,
+    /// The dock's pulse clock runs independently of the robot's: its rate is off by a fraction
+    /// drawn from ±[½, 1]·this (an RC oscillator: ±0.5 %), its phase at a random offset.
+    /// 0: exactly the pen's `pulse_hz`, on from a quarter of each period, so that readings at
+    /// multiples of 10 ms catch it on at every other cycle and at every 100 ms.
+    pub dock_clock_error: f64,
 }
 
 impl Default for RealismParams {
@@ -148,6 +153,7 @@ impl Default for RealismParams {
             gyro_bias: 0.5,
             magnetometer_offset: [4.0, -3.0, 6.0],
             sample_jitter: true,
+            dock_clock_error: 0.005,
         }
     }
 }
@@ -160,6 +166,7 @@ impl RealismParams {
             gyro_bias: 0.0,
             magnetometer_offset: [0.0; 3],
             sample_jitter: false,
+            dock_clock_error: 0.0,
         }
     }
 
@@ -170,6 +177,13 @@ impl RealismParams {
                 "realism.wheel_radius_spread",
                 self.wheel_radius_spread,
                 "it must lie in [0, 0.2)",
+            ));
+        }
+        if !(self.dock_clock_error.is_finite() && (0.0..0.5).contains(&self.dock_clock_error)) {
+            return Err(SimError::config(
+                "realism.dock_clock_error",
+                self.dock_clock_error,
+                "it must lie in [0, 0.5)",
             ));
         }
         if !(self.gyro_bias.is_finite() && self.gyro_bias >= 0.0) {

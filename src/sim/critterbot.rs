@@ -121,6 +121,9 @@ pub struct SimCritterbot {
     /// Each wheel's effective rim radius (with the realism spread), m.
     pub(super) radii: [f64; 3],
     pub(super) gyro_bias: f64,
+    /// The dock's pulse clock: its rate relative to nominal, and its phase at t = 0 (cycles).
+    pub(super) dock_rate: f64,
+    pub(super) dock_phase: f64,
     /// Physics steps so far.
     steps: u64,
     steps_per_control: u64,
@@ -218,6 +221,17 @@ impl SimCritterbot {
             .wheels
             .map(|w| w.radius * (1.0 + normal(spread)).max(0.5));
         let gyro_bias = normal(config.realism.gyro_bias);
+        let (dock_rate, dock_phase) = if config.realism.dock_clock_error > 0.0 {
+            let e = config.realism.dock_clock_error * (0.5 + 0.5 * realism_rng.random::<f64>());
+            let sign = if realism_rng.random::<bool>() {
+                1.0
+            } else {
+                -1.0
+            };
+            (1.0 + sign * e, realism_rng.random::<f64>())
+        } else {
+            (1.0, 0.25)
+        };
 
         let steps_per_control = (config.control_period / PHYSICS_STEP).round() as u64;
         let steps_per_cycle = (CRITTERBOT_CYCLE_SECONDS / PHYSICS_STEP).round() as usize;
@@ -231,6 +245,8 @@ impl SimCritterbot {
             loads,
             radii,
             gyro_bias,
+            dock_rate,
+            dock_phase,
             steps: 0,
             steps_per_control,
             steps_per_cycle,

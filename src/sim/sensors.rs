@@ -111,7 +111,8 @@ impl SimCritterbot {
             });
         }
         if let Some(dock) = &data.dock {
-            let phase = (sample_time * dock.pulse_hz).rem_euclid(1.0);
+            let phase =
+                (sample_time * dock.pulse_hz * self.dock_rate + self.dock_phase).rem_euclid(1.0);
             if phase < 0.5 && dock.intensity > 0.0 {
                 let f = dock.facing.to_radians();
                 let axis = [f.cos(), f.sin(), 0.0];
