@@ -211,7 +211,7 @@ impl SimCritterbot {
             ));
         }
 
-        let mut realism_rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_0f_c0ffee);
+        let mut realism_rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_0fc0_ffee);
         let mut normal = |sd: f64| -> f64 {
             let z: f64 = realism_rng.sample(StandardNormal);
             sd * z
@@ -513,16 +513,16 @@ impl SimCritterbot {
                 }
             }
             Drive::WheelSpeeds(target) => {
-                for i in 0..3 {
+                for (i, &target) in target.iter().enumerate() {
                     let speed = self.omega[i] * self.radii[i];
                     self.request[i] = if self.thermal.shut_down {
                         // The controller is idle while the drives are off.
                         self.pids[i].reset();
-                        self.config.pid.kff * target[i]
+                        self.config.pid.kff * target
                     } else {
                         self.pids[i].update(
                             &self.config.pid,
-                            target[i],
+                            target,
                             speed,
                             dt,
                             CRITTERBOT_MAX_VOLTAGE,
@@ -542,17 +542,7 @@ impl SimCritterbot {
 
         // The wheels and the floor under them.
         let mut lifted = 0;
-        let mut inputs = [WheelInput {
-            voltage: 0.0,
-            enabled,
-            resistance: 1.0,
-            load: 0.0,
-            friction: 0.0,
-            rolling: 0.0,
-            lateral: 0.0,
-            radius: 0.0,
-        }; 3];
-        for i in 0..3 {
+        let inputs: [WheelInput; 3] = std::array::from_fn(|i| {
             let at = self.to_world(&pose, self.model.wheels[i].contact);
             let surface = self.world.surface_at(at[0], at[1]);
             let load = if surface.lifted {
@@ -561,7 +551,7 @@ impl SimCritterbot {
             } else {
                 self.loads[i]
             };
-            inputs[i] = WheelInput {
+            WheelInput {
                 voltage: self.applied[i],
                 enabled,
                 resistance: motor::resistance_at(&self.config.motor, self.thermal.temperatures[i]),
@@ -570,8 +560,8 @@ impl SimCritterbot {
                 rolling: surface.rolling_resistance,
                 lateral: surface.lateral_resistance,
                 radius: self.radii[i],
-            };
-        }
+            }
+        });
         let out = drive::solve(
             &self.model,
             &self.config.motor,

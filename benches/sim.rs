@@ -1,0 +1,50 @@
+//! Simulated seconds per wall-clock second for the Critterbot in its pen with every sensor on
+//! (noise, wheel spread, thermal and battery models included), driven by the right-hand wall
+//! follower: at the nexting experiment's 100 ms control period (20 physics steps and one full
+//! observation per step) and at the 10 ms sensor cycle (an observation every 2 physics steps).
+//!
+//! Run with `cargo bench --bench sim`; criterion's throughput, in "elements" per second, is
+//! simulated seconds per wall second (the target is at least 500× real time on one core).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use horde_twin::robot::{Command, Robot};
+use horde_twin::sim::{RightWallFollower, SimConfig, SimCritterbot, WallFollowerParams};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Simulated seconds per measured iteration.
+const SIM_SECONDS: u64 = 10;
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("critterbot, all sensors, simulated seconds");
+    group.sample_size(20);
+    group.throughput(Throughput::Elements(SIM_SECONDS));
+    for (label, period) in [("100 ms control", 0.1), ("10 ms control", 0.01)] {
+        let config = SimConfig {
+            control_period: period,
+            ..SimConfig::with_seed(1)
+        };
+        let mut bot = SimCritterbot::in_rlai_pen(config).expect("the bundled robot builds");
+        let follower =
+            RightWallFollower::new(bot.legend(), bot.actions(), WallFollowerParams::default())
+                .expect("the wall follower fits the Critterbot");
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut obs = bot.observe().expect("observes");
+        let steps = (SIM_SECONDS as f64 / period).round() as usize;
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                for _ in 0..steps {
+                    let a = follower.act(&obs, &mut rng);
+                    obs = bot.step(&Command::Discrete(a)).expect("steps");
+                }
+                black_box(&obs);
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
