@@ -374,7 +374,6 @@ impl CritterbotModel {
             }
         }
 
-        let array = |v: Vec<Mount>| v;
         Ok(CritterbotModel {
             name: robot.name.clone(),
             body: base.body,
@@ -383,9 +382,7 @@ impl CritterbotModel {
             yaw_inertia,
             center_of_mass: com_frame.translation,
             wheels: wheels.try_into().expect("three wheels"),
-            ir_distance: array(mounts("ir_distance", 10)?)
-                .try_into()
-                .expect("ten mounts"),
+            ir_distance: mounts("ir_distance", 10)?.try_into().expect("ten mounts"),
             light: mounts("light", 4)?.try_into().expect("four mounts"),
             ir_light: mounts("ir_light", 8)?.try_into().expect("eight mounts"),
             thermal: mounts("thermal", 8)?.try_into().expect("eight mounts"),
