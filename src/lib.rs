@@ -8,3 +8,4 @@ pub mod bench;
 pub mod horde;
 pub mod oi;
 pub mod robot;
+pub mod sim;
