@@ -7,3 +7,4 @@
 pub mod bench;
 pub mod horde;
 pub mod robot;
+pub mod scenario;

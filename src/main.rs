@@ -2,59 +2,22 @@
 //!
 //! Exit codes: 0 success; 1 the command ran but a check it declares failed; 2 bad input.
 
+mod cli;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
 
+use cli::{BenchArgs, Cli, Command, ReplayArgs, RunArgs};
 use horde_twin::bench::{self as workload, Implementation, Measurement, Workload};
 use horde_twin::horde::LearnerKind;
 use horde_twin::horde::features::{self, ChannelRange};
-
-#[derive(Debug, Parser)]
-#[command(
-    name = "horde",
-    version,
-    about = "The Horde architecture: thousands of general value functions learned online from a robot's sensorimotor stream"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Debug, Subcommand)]
-enum Command {
-    /// List what is built in: feature presets and learners.
-    List {
-        /// `presets` or `learners`; both when omitted.
-        what: Option<String>,
-    },
-    /// Measure the reference and the fast Horde on nexting-shaped work, in the same run.
-    ///
-    /// Each measurement runs in its own process so that its peak memory is its own.
-    Bench(BenchArgs),
-}
-
-#[derive(Debug, clap::Args)]
-struct BenchArgs {
-    /// Numbers of TD(λ) demons to measure, comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [2160, 8000, 30000, 90000])]
-    demons: Vec<usize>,
-    /// Measure each configuration for at least this many seconds.
-    #[arg(long, default_value_t = 3.0)]
-    seconds: f64,
-    /// Numbers of GTD(λ) + RUPEE_vec demons on 300 Gibbs policies to measure, comma-separated
-    /// (empty to skip).
-    #[arg(long, value_delimiter = ',', default_values_t = [2500, 30000])]
-    gtd_demons: Vec<usize>,
-    /// Skip the reference above this many demons (it needs 100 kB per TD(λ) demon, 240 kB per
-    /// GTD(λ) + RUPEE demon).
-    #[arg(long, default_value_t = 90000)]
-    reference_up_to: usize,
-    /// Internal: measure one configuration and print it as JSON.
-    #[arg(long, hide = true)]
-    worker: Option<String>,
-}
+use horde_twin::robot::{create_actions, create_legend, critterbot_actions, critterbot_legend};
+use horde_twin::scenario::{self, Overrides, Progress, ProgressStatus, RunOptions, Scenario};
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -65,6 +28,7 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    install_tracing(cli.verbose, cli.quiet);
     match run(cli) {
         Ok(code) => code,
         Err(err) => {
@@ -74,20 +38,254 @@ fn main() -> ExitCode {
     }
 }
 
+/// Messages go to stderr: warnings by default, errors only with `-q`, more with each `-v`;
+/// `RUST_LOG` overrides.
+fn install_tracing(verbose: u8, quiet: bool) {
+    let level = match (quiet, verbose) {
+        (true, _) => "error",
+        (false, 0) => "warn",
+        (false, 1) => "info",
+        (false, 2) => "debug",
+        _ => "trace",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .without_time()
+        .with_ansi(std::io::stderr().is_terminal())
+        .init();
+}
+
 fn run(cli: Cli) -> Result<ExitCode> {
+    let quiet = cli.quiet;
     match cli.command {
+        Command::Run(args) => run_scenario(&args, quiet),
+        Command::Check { scenario } => check(&scenario),
+        Command::Replay(args) => replay(&args, quiet),
+        Command::Eval { run_dir } => eval(&run_dir),
         Command::List { what } => list(what.as_deref()),
         Command::Bench(args) => bench(&args),
+        Command::DemoLog { out, ticks, seed } => {
+            std::fs::write(&out, scenario::demo::demo_log(ticks, seed))
+                .with_context(|| format!("cannot write `{}`", out.display()))?;
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
 
-fn list(what: Option<&str>) -> Result<ExitCode> {
-    let (presets, learners) = match what {
-        None => (true, true),
-        Some("presets") => (true, false),
-        Some("learners") => (false, true),
-        Some(other) => anyhow::bail!("cannot list `{other}`: choose `presets` or `learners`"),
+/// The progress bar: ticks, ticks/s, simulated time and the running median error. Hidden when
+/// stdout is not a terminal, and with `-q`.
+struct Bar(ProgressBar);
+
+impl Bar {
+    fn new(quiet: bool) -> Self {
+        if quiet || !std::io::stdout().is_terminal() {
+            return Bar(ProgressBar::hidden());
+        }
+        let bar = ProgressBar::new(0);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} ticks, {per_sec} {msg}",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        Bar(bar)
+    }
+}
+
+impl Progress for Bar {
+    fn start(&mut self, ticks: u64) {
+        self.0.set_length(ticks);
+    }
+
+    fn update(&mut self, status: &ProgressStatus) {
+        self.0.set_position(status.tick);
+        let error = status
+            .median_td_error
+            .map_or("-".to_owned(), |e| format!("{e:.4}"));
+        self.0.set_message(format!(
+            "sim {:.1} s, median |δ| {error}",
+            status.simulated_seconds
+        ));
+    }
+
+    fn finish(&mut self) {
+        self.0.finish_and_clear();
+    }
+}
+
+fn load(path: &Path, overrides: &Overrides) -> Result<Scenario> {
+    Ok(scenario::parse(path, overrides)?)
+}
+
+fn check(path: &Path) -> Result<ExitCode> {
+    let s = load(path, &Overrides::default())?;
+    println!("{}", s.describe());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_scenario(args: &RunArgs, quiet: bool) -> Result<ExitCode> {
+    let overrides = Overrides {
+        seed: args.seed,
+        ticks: args.ticks,
+        replay_log: None,
     };
+    let s = load(&args.scenario, &overrides)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(&s.name));
+    execute(&s, out, args.realtime, quiet)
+}
+
+fn replay(args: &ReplayArgs, quiet: bool) -> Result<ExitCode> {
+    let overrides = Overrides {
+        seed: args.seed,
+        ticks: args.ticks,
+        replay_log: Some(args.log.clone()),
+    };
+    let s = load(&args.scenario, &overrides)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-replay", s.name)));
+    execute(&s, out, false, quiet)
+}
+
+fn execute(s: &Scenario, out: PathBuf, realtime: bool, quiet: bool) -> Result<ExitCode> {
+    tracing::info!("{}", s.describe());
+    let options = RunOptions { out, realtime };
+    let mut bar = Bar::new(quiet);
+    let outcome = scenario::run(s, &options, &mut bar)?;
+    let summary = &outcome.summary;
+    if !quiet {
+        println!(
+            "{}: {} ticks ({:.1} s simulated) in {:.2} s, {:.0} ticks/s; {} demons ({} fast), {} diverged",
+            summary.scenario,
+            summary.ticks,
+            summary.simulated_seconds,
+            summary.wall_seconds,
+            summary.ticks_per_second,
+            summary.demons,
+            summary.fast_demons,
+            summary.diverged,
+        );
+        if let Some(last) = summary.checkpoints.last() {
+            println!(
+                "at the end: median NMSE {}, mean NMSE {} over {} evaluated demons",
+                show(last.median_nmse),
+                show(last.mean_nmse),
+                last.defined
+            );
+        }
+        if realtime {
+            println!("overruns: {}", summary.overruns);
+        }
+        println!("wrote {}", outcome.out.display());
+    }
+    report_checks(&summary.checks)
+}
+
+fn show(v: Option<f64>) -> String {
+    v.map_or("undefined".to_owned(), |v| format!("{v:.4}"))
+}
+
+/// Prints each declared check; exit code 1 when one failed.
+fn report_checks(checks: &[scenario::report::CheckResult]) -> Result<ExitCode> {
+    for c in checks {
+        let verdict = if c.passed { "passed" } else { "FAILED" };
+        let value = c
+            .value
+            .map_or("undefined".to_owned(), |v| format!("{v:.4}"));
+        println!("check {}: {value} against {} — {verdict}", c.check, c.limit);
+    }
+    if checks.iter().all(|c| c.passed) {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!("horde: a check failed");
+        Ok(ExitCode::from(1))
+    }
+}
+
+fn eval(run_dir: &Path) -> Result<ExitCode> {
+    let e = scenario::report::evaluate_run_dir(run_dir)?;
+    if let Some(line) = e.truncated_line {
+        println!(
+            "the log's line {line} is cut short: evaluated the {} ticks before it",
+            e.ticks
+        );
+    }
+    println!(
+        "{}: {} ticks, {} demons evaluated",
+        e.scenario.name,
+        e.ticks,
+        e.evaluation.demons.len()
+    );
+    println!(
+        "{:>8} {:>10} {:>12} {:>12} {:>8}",
+        "tick", "seconds", "median NMSE", "mean NMSE", "defined"
+    );
+    for c in &e.evaluation.checkpoints {
+        println!(
+            "{:>8} {:>10.1} {:>12} {:>12} {:>8}",
+            c.tick,
+            c.seconds,
+            show(c.median_nmse),
+            show(c.mean_nmse),
+            c.defined
+        );
+    }
+    report_checks(&e.checks)
+}
+
+fn list(what: Option<&str>) -> Result<ExitCode> {
+    let (robots, presets, learners) = match what {
+        None => (true, true, true),
+        Some("robots") => (true, false, false),
+        Some("presets") => (false, true, false),
+        Some("learners") => (false, false, true),
+        Some("critterbot") | Some("create") => {
+            list_robot(what.expect("matched"));
+            return Ok(ExitCode::SUCCESS);
+        }
+        Some("replay") => {
+            println!(
+                "replay: a recorded CSV log (a time column, one column per channel, optional \
+                 `action` and `mu`); its channels are the log's columns, with the legend given in \
+                 the scenario, read from a robot.json, or inferred from the readings"
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
+        Some(other) => anyhow::bail!(
+            "cannot list `{other}`: choose `robots`, `presets`, `learners`, or a robot \
+             (`critterbot`, `create`, `replay`)"
+        ),
+    };
+    if robots {
+        let sim = if scenario::SIMULATOR_AVAILABLE {
+            "simulated"
+        } else {
+            "simulated — the simulator is not built yet"
+        };
+        println!("robots:");
+        println!(
+            "  {:<20} {} channels, {} actions ({sim})",
+            "critterbot",
+            critterbot_legend().len(),
+            critterbot_actions().len()
+        );
+        println!(
+            "  {:<20} {} channels, {} actions ({sim})",
+            "create",
+            create_legend().len(),
+            create_actions().len()
+        );
+        println!("  {:<20} a recorded CSV log", "replay");
+    }
     if presets {
         println!("feature presets:");
         for name in features::PRESETS {
@@ -111,6 +309,32 @@ fn list(what: Option<&str>) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn list_robot(name: &str) {
+    let (legend, actions) = match name {
+        "critterbot" => (critterbot_legend(), critterbot_actions()),
+        _ => (create_legend(), create_actions()),
+    };
+    println!(
+        "{name}: {} channels, a sensor cycle of {} s",
+        legend.len(),
+        legend.cycle_seconds()
+    );
+    println!(
+        "  {:<22} {:<6} {:>10} {:>10}  kind",
+        "channel", "unit", "min", "max"
+    );
+    for c in legend.iter() {
+        println!(
+            "  {:<22} {:<6} {:>10} {:>10}  {}",
+            c.name, c.unit, c.min, c.max, c.kind
+        );
+    }
+    println!("actions:");
+    for (i, a) in actions.names().iter().enumerate() {
+        println!("  {i:<3} {a}");
+    }
 }
 
 fn bench(args: &BenchArgs) -> Result<ExitCode> {

@@ -1,0 +1,118 @@
+//! The command line, as clap parses it: raw arguments only. `main.rs` resolves them (a scenario
+//! path becomes a validated `Scenario`) and runs the command.
+
+use std::path::PathBuf;
+
+use clap::{ArgAction, Parser, Subcommand};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "horde",
+    version,
+    about = "The Horde architecture: thousands of general value functions learned online from a robot's sensorimotor stream",
+    after_help = "Exit codes: 0 success; 1 the command ran but a check that the scenario declares failed; 2 bad input (an invalid scenario, a missing or corrupt log, a bad argument)."
+)]
+pub struct Cli {
+    /// More messages on stderr (-v: progress notes, -vv: debugging). `RUST_LOG` overrides.
+    #[arg(short, long, action = ArgAction::Count, global = true)]
+    pub verbose: u8,
+    /// Only errors on stderr, and no progress bar.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario: the lockstep loop of robot, features, Horde and behaviour; writes the log
+    /// and reports into the output directory.
+    Run(RunArgs),
+    /// Validate a scenario without running it (nothing is written).
+    Check {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+    },
+    /// Learn from a recorded log with a scenario's features and demons.
+    Replay(ReplayArgs),
+    /// Evaluate a finished run offline from its log: NMSE against the returns computed backwards.
+    Eval {
+        /// A run's output directory (with `log.csv` and `scenario.toml`).
+        run_dir: PathBuf,
+    },
+    /// List what is built in: robots (or one robot's channels), feature presets, learners.
+    List {
+        /// `robots`, `presets`, `learners`, or a robot (`critterbot`, `create`) for its channels
+        /// and actions; everything when omitted.
+        what: Option<String>,
+    },
+    /// Measure the reference and the fast Horde on nexting-shaped work, in the same run.
+    ///
+    /// Each measurement runs in its own process so that its peak memory is its own.
+    Bench(BenchArgs),
+    /// Write the demo log of `scenarios/data/replay-demo.csv` (deterministic).
+    #[command(hide = true)]
+    DemoLog {
+        /// Where to write it.
+        out: PathBuf,
+        #[arg(long, default_value_t = horde_twin::scenario::demo::DEMO_TICKS)]
+        ticks: usize,
+        #[arg(long, default_value_t = horde_twin::scenario::demo::DEMO_SEED)]
+        seed: u64,
+    },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Run this many ticks instead of the scenario's length.
+    #[arg(long)]
+    pub ticks: Option<u64>,
+    /// Use this seed instead of the scenario's.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The output directory (default `runs/NAME`); it must not already hold files.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Pace each tick to the control period, counting overruns (default: as fast as possible).
+    #[arg(long)]
+    pub realtime: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// The log to learn from: a run's `log.csv`, or any CSV with a time column and named channels.
+    pub log: PathBuf,
+    /// The scenario whose features and demons learn (its robot is replaced by the log).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    #[arg(long)]
+    pub ticks: Option<u64>,
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The output directory (default `runs/NAME-replay`); it must not already hold files.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Numbers of TD(λ) demons to measure, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [2160, 8000, 30000, 90000])]
+    pub demons: Vec<usize>,
+    /// Measure each configuration for at least this many seconds.
+    #[arg(long, default_value_t = 3.0)]
+    pub seconds: f64,
+    /// Numbers of GTD(λ) + RUPEE_vec demons on 300 Gibbs policies to measure, comma-separated
+    /// (empty to skip).
+    #[arg(long, value_delimiter = ',', default_values_t = [2500, 30000])]
+    pub gtd_demons: Vec<usize>,
+    /// Skip the reference above this many demons (it needs 100 kB per TD(λ) demon, 240 kB per
+    /// GTD(λ) + RUPEE demon).
+    #[arg(long, default_value_t = 90000)]
+    pub reference_up_to: usize,
+    /// Internal: measure one configuration and print it as JSON.
+    #[arg(long, hide = true)]
+    pub worker: Option<String>,
+}

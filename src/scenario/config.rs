@@ -1,0 +1,2050 @@
+//! From a scenario's text to a validated [`Scenario`]: parse with serde into the raw
+//! [`schema`](super::schema), then resolve every name (channels, actions, demons), check every
+//! number, and build the feature function and the Horde once to be sure they can be built. Every
+//! error names the position of the offending value, `file:line:col: what is wrong, what is
+//! allowed`, and is found before anything is written.
+
+use std::collections::HashMap;
+use std::io::Read;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use rand::seq::index::sample;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::behaviour::{BehaviourSpec, WallFollower};
+use super::error::{ScenarioError, SourceText};
+use super::log::{LogData, ReadOptions};
+use super::robots::{LegendSource, Replay, RobotSpec, SIMULATOR_AVAILABLE, SimulatedKind};
+use super::schema::*;
+use crate::horde::features::{
+    self, ChannelRange, FeatureFunction, FeatureSpec, PREDICTION_PREFIX, PassThrough, TilingGroup,
+};
+use crate::horde::{
+    Cumulant, DemonId, Expression, GibbsPolicy, Horde, HordeError, LearnerKind, LearnerParams,
+    Question, SparseVec, StepSize, TargetPolicy, Termination,
+};
+use crate::robot::{
+    ActionSet, ChannelKind, ChannelSpec, Command, Legend, create_actions, create_legend,
+    critterbot_actions, critterbot_legend,
+};
+
+/// What the command line may change in a scenario.
+#[derive(Clone, Debug, Default)]
+pub struct Overrides {
+    /// Replaces the scenario's seed.
+    pub seed: Option<u64>,
+    /// Replaces the scenario's length, in ticks.
+    pub ticks: Option<u64>,
+    /// Replaces the scenario's robot by a replay of this log (`horde replay LOG`): its legend is
+    /// the `robot.json` beside it when there is one (a run directory), else the scenario's
+    /// inline legend, else inferred from the log.
+    pub replay_log: Option<PathBuf>,
+}
+
+/// One demon, resolved.
+#[derive(Clone, Debug)]
+pub struct DemonSpec {
+    pub name: String,
+    pub question: Question,
+    pub kind: LearnerKind,
+    pub params: LearnerParams,
+    /// Monitored by RUPEE_vec with the thesis's robot settings (α_ĥ = 5α, β₀ = (1−λ)α₀/30).
+    pub rupee: bool,
+    /// Monitored by UDE with the thesis's settings (β₀ = 10α, ε = 10⁻³).
+    pub ude: bool,
+}
+
+/// A demon's prediction fed back as a feature input (`prediction:NAME`).
+#[derive(Clone, Debug)]
+pub struct PredictionInput {
+    pub demon: DemonId,
+    pub range: ChannelRange,
+}
+
+/// A scripted change of the simulated world.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WorldEvent {
+    LampOff,
+    LampOn,
+    AddLoad,
+    RemoveLoad,
+    ChangeFloor(String),
+}
+
+/// What happens at a scheduled tick.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EventKind {
+    /// Negates every demon's weights (thesis §8.4.3: RUPEE should jump and fall again).
+    NegateWeights,
+    World(WorldEvent),
+}
+
+/// An event, at the start of tick `tick` (before its action is chosen).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScheduledEvent {
+    pub tick: u64,
+    pub kind: EventKind,
+}
+
+/// `[record]`, resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordSpec {
+    pub predictions: bool,
+    pub flush_every: u64,
+    pub checkpoints: usize,
+    pub evaluate_at_most: usize,
+    pub plots: bool,
+}
+
+/// `[checks]`, resolved: each is judged on the last checkpoint.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Checks {
+    pub median_nmse_at_most: Option<f64>,
+    pub mean_nmse_at_most: Option<f64>,
+    pub diverged_at_most: Option<usize>,
+    pub ticks_per_second_at_least: Option<f64>,
+}
+
+/// A validated scenario: everything the runner needs, with every name resolved.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub name: String,
+    pub description: Option<String>,
+    /// The file it was read from, as given (for messages).
+    pub origin: String,
+    /// The TOML text, copied into the run directory.
+    pub source: String,
+    pub seed: u64,
+    /// The number of ticks to run.
+    pub ticks: u64,
+    /// Seconds per tick.
+    pub control_period: f64,
+    pub robot: RobotSpec,
+    pub legend: Legend,
+    pub actions: ActionSet,
+    pub behaviour: BehaviourSpec,
+    pub features: FeatureSpec,
+    pub prediction_inputs: Vec<PredictionInput>,
+    pub demons: Vec<DemonSpec>,
+    /// How many of the demons were made by `[[generate]]`.
+    pub generated: usize,
+    pub record: RecordSpec,
+    pub events: Vec<ScheduledEvent>,
+    pub checks: Checks,
+}
+
+impl Scenario {
+    /// The channel ranges the feature function is built over (the legend's, in its order).
+    pub fn channel_ranges(&self) -> Vec<ChannelRange> {
+        channel_ranges(&self.legend)
+    }
+
+    /// The feature function (valid: it was built once during validation).
+    pub fn feature_function(&self) -> FeatureFunction {
+        let predictions: Vec<ChannelRange> = self
+            .prediction_inputs
+            .iter()
+            .map(|p| p.range.clone())
+            .collect();
+        self.features
+            .build(&self.channel_ranges(), &predictions)
+            .expect("the feature spec was built during validation")
+    }
+
+    /// A fresh Horde with every demon (valid: it was built once during validation).
+    pub fn build_horde(&self, n_features: usize) -> Horde {
+        build_horde(&self.demons, n_features, self.actions.len())
+            .map_err(|(_, e)| e)
+            .expect("the Horde was built during validation")
+    }
+
+    /// The demons that are evaluated (at most `record.evaluate_at_most`, evenly spaced).
+    pub fn evaluated_demons(&self) -> Vec<usize> {
+        let n = self.demons.len();
+        let k = self.record.evaluate_at_most.min(n);
+        if k == n {
+            return (0..n).collect();
+        }
+        let mut picked: Vec<usize> = (0..k).map(|i| i * n / k).collect();
+        picked.dedup();
+        picked
+    }
+
+    /// The replay, when the robot is one.
+    pub fn replay(&self) -> Option<&Replay> {
+        match &self.robot {
+            RobotSpec::Replay(r) => Some(r),
+            RobotSpec::Simulated { .. } => None,
+        }
+    }
+
+    /// One line about the scenario, for `horde check`.
+    pub fn describe(&self) -> String {
+        let f = self.feature_function();
+        let active = f
+            .active_count()
+            .map_or("a varying number".to_owned(), |a| a.to_string());
+        let robot = match &self.robot {
+            RobotSpec::Simulated { kind, .. } => format!("simulated {}", kind.name()),
+            RobotSpec::Replay(r) => format!(
+                "replay of {} ({} rows, legend {})",
+                r.log.path.display(),
+                r.log.len(),
+                match &r.legend_source {
+                    LegendSource::Scenario => "from the scenario".to_owned(),
+                    LegendSource::File(p) => format!("from {}", p.display()),
+                    LegendSource::Inferred => "inferred from the log".to_owned(),
+                }
+            ),
+        };
+        format!(
+            "scenario `{}` is valid: {} demons ({} generated), {} features ({} active), {} \
+             channels, {} actions, {} ticks of {} s, seed {}, {robot}",
+            self.name,
+            self.demons.len(),
+            self.generated,
+            f.n(),
+            active,
+            self.legend.len(),
+            self.actions.len(),
+            self.ticks,
+            self.control_period,
+            self.seed,
+        )
+    }
+}
+
+fn channel_ranges(legend: &Legend) -> Vec<ChannelRange> {
+    legend
+        .iter()
+        .map(|c| ChannelRange::new(c.name.clone(), c.min, c.max))
+        .collect()
+}
+
+/// Reads and validates the scenario file at `path`.
+pub fn parse(path: &Path, overrides: &Overrides) -> Result<Scenario, ScenarioError> {
+    let file = std::fs::File::open(path).map_err(|source| ScenarioError::Read {
+        path: path.to_owned(),
+        source,
+    })?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    parse_reader(file, &path.display().to_string(), base, overrides)
+}
+
+/// Reads and validates a scenario from `reader`; `origin` names it in messages and `base_dir` is
+/// where its relative paths start.
+pub fn parse_reader(
+    mut reader: impl Read,
+    origin: &str,
+    base_dir: &Path,
+    overrides: &Overrides,
+) -> Result<Scenario, ScenarioError> {
+    let mut text = String::new();
+    reader
+        .read_to_string(&mut text)
+        .map_err(|source| ScenarioError::Read {
+            path: PathBuf::from(origin),
+            source,
+        })?;
+    parse_str(&text, origin, base_dir, overrides)
+}
+
+/// Validates a scenario held in a string (see [`parse_reader`]).
+pub fn parse_str(
+    text: &str,
+    origin: &str,
+    base_dir: &Path,
+    overrides: &Overrides,
+) -> Result<Scenario, ScenarioError> {
+    let src = SourceText { origin, text };
+    let raw: RawScenario = toml::from_str(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        src.error(span, e.message().trim_end().replace('\n', "; "))
+    })?;
+    Validator {
+        src,
+        base_dir,
+        overrides,
+    }
+    .scenario(raw)
+}
+
+type Result2<T> = Result<T, ScenarioError>;
+
+struct Validator<'a> {
+    src: SourceText<'a>,
+    base_dir: &'a Path,
+    overrides: &'a Overrides,
+}
+
+/// A feature input name waiting for the demons to be known.
+struct PendingPrediction {
+    demon: String,
+    span: Range<usize>,
+}
+
+/// The learner keys of one level (a demon, a generator, `[defaults]`).
+#[derive(Clone, Copy, Default)]
+struct LearnerLayer<'r> {
+    learner: Option<&'r Spanned<LearnerKind>>,
+    alpha: Option<&'r Spanned<f64>>,
+    alpha_h: Option<&'r Spanned<f64>>,
+    lambda: Option<&'r Spanned<f64>>,
+    normalise: Option<bool>,
+    lstd_epsilon: Option<&'r Spanned<f64>>,
+    rupee: Option<bool>,
+    ude: Option<bool>,
+}
+
+macro_rules! layer {
+    ($r:expr) => {
+        LearnerLayer {
+            learner: $r.learner.as_ref(),
+            alpha: $r.alpha.as_ref(),
+            alpha_h: $r.alpha_h.as_ref(),
+            lambda: $r.lambda.as_ref(),
+            normalise: $r.normalise,
+            lstd_epsilon: $r.lstd_epsilon.as_ref(),
+            rupee: $r.rupee,
+            ude: $r.ude,
+        }
+    };
+}
+
+/// The built-in learner: TD(λ), α₀ = 0.1 per active feature, λ = 0.9 (the nexting settings).
+const DEFAULT_ALPHA: f64 = 0.1;
+const DEFAULT_LAMBDA: f64 = 0.9;
+
+impl<'a> Validator<'a> {
+    fn err(&self, span: Range<usize>, message: impl Into<String>) -> ScenarioError {
+        self.src.error(span, message)
+    }
+
+    fn scenario(&self, raw: RawScenario) -> Result2<Scenario> {
+        let name = raw.name.as_ref().map_or_else(
+            || {
+                Path::new(self.src.origin)
+                    .file_stem()
+                    .map_or("scenario".to_owned(), |s| s.to_string_lossy().into_owned())
+            },
+            |n| n.get_ref().clone(),
+        );
+        if let Some(n) = &raw.name
+            && (n.get_ref().is_empty() || n.get_ref().contains(['/', '\\']))
+        {
+            return Err(self.err(
+                n.span(),
+                "`name` must be non-empty and contain no `/` or `\\` (it names the run)",
+            ));
+        }
+        let seed = match (self.overrides.seed, &raw.seed) {
+            (Some(s), _) => s,
+            (None, Some(s)) => u64::try_from(*s.get_ref()).map_err(|_| {
+                self.err(
+                    s.span(),
+                    format!("`seed` = {} is negative: a seed is ≥ 0", s.get_ref()),
+                )
+            })?,
+            (None, None) => 0,
+        };
+
+        let robot = self.robot(&raw.robot, raw.control_period.as_ref())?;
+        let (robot_spec, legend, actions, control_period) = robot;
+        let replay = match &robot_spec {
+            RobotSpec::Replay(r) => Some(Arc::clone(r)),
+            RobotSpec::Simulated { .. } => None,
+        };
+
+        let ticks = self.length(
+            raw.length.as_ref(),
+            control_period,
+            replay.as_deref(),
+            &raw.robot,
+        )?;
+        let behaviour = self.behaviour(
+            raw.behaviour.as_ref(),
+            &legend,
+            &actions,
+            replay.is_some(),
+            &raw.robot,
+        )?;
+
+        let names: Vec<&str> = legend.names().collect();
+        let (features, pending, ranges) = self.features(&raw.features, &legend)?;
+
+        // Demons: explicit ones, then generated ones.
+        let mut demons: Vec<DemonSpec> = Vec::new();
+        let mut spans: Vec<Range<usize>> = Vec::new();
+        let defaults = layer!(raw.defaults);
+        let feature_n = {
+            // The size of x does not depend on the prediction ranges.
+            let dummy: Vec<ChannelRange> = pending
+                .iter()
+                .map(|p| ChannelRange::new(p.demon.clone(), 0.0, 1.0))
+                .collect();
+            let mut unique = dummy.clone();
+            unique.dedup_by(|a, b| a.name == b.name);
+            features
+                .build(&channel_ranges(&legend), &unique)
+                .map_err(|e| self.err(raw.features.span(), format!("invalid features: {e}")))?
+                .n()
+        };
+        let ctx = DemonContext {
+            names: &names,
+            actions: &actions,
+            n_features: feature_n,
+            seed,
+            has_mu: replay.as_ref().is_none_or(|r| r.recorded_mu.is_some()),
+        };
+        for d in &raw.demons {
+            let spec = self.demon(d, &defaults, &ctx, &demons)?;
+            demons.push(spec);
+            spans.push(d.get_ref().name.span());
+        }
+        let explicit = demons.len();
+        for g in &raw.generate {
+            for spec in self.generate(g, &defaults, &ctx, &legend)? {
+                demons.push(spec);
+                spans.push(g.span());
+            }
+        }
+        if demons.is_empty() {
+            return Err(self.err(
+                0..0,
+                "the scenario declares no demons: add `[[demons]]` entries or `[[generate]]` rules",
+            ));
+        }
+
+        // Prediction inputs of the features, now that the demons are known.
+        let by_name: HashMap<&str, usize> = demons
+            .iter()
+            .enumerate()
+            .map(|(i, d)| (d.name.as_str(), i))
+            .collect();
+        let mut prediction_inputs: Vec<PredictionInput> = Vec::new();
+        for p in &pending {
+            let Some(&id) = by_name.get(p.demon.as_str()) else {
+                return Err(self.err(
+                    p.span.clone(),
+                    format!(
+                        "feature input `{PREDICTION_PREFIX}{}` names no demon of this scenario",
+                        p.demon
+                    ),
+                ));
+            };
+            if prediction_inputs.iter().any(|q| q.demon.0 == id) {
+                continue;
+            }
+            let Some(&(_, min, max)) = ranges.iter().find(|r| r.0 == p.demon) else {
+                return Err(self.err(
+                    p.span.clone(),
+                    format!(
+                        "feature input `{PREDICTION_PREFIX}{}` needs a range: add \
+                         `[[features.prediction_ranges]]` with `demon = \"{}\"`, `min` and `max`",
+                        p.demon, p.demon
+                    ),
+                ));
+            };
+            prediction_inputs.push(PredictionInput {
+                demon: DemonId(id),
+                range: ChannelRange::new(p.demon.clone(), min, max),
+            });
+        }
+        let prediction_ranges: Vec<ChannelRange> =
+            prediction_inputs.iter().map(|p| p.range.clone()).collect();
+        let function = features
+            .build(&channel_ranges(&legend), &prediction_ranges)
+            .map_err(|e| self.err(raw.features.span(), format!("invalid features: {e}")))?;
+
+        if let Err((k, e)) = build_horde(&demons, function.n(), actions.len()) {
+            return Err(self.err(spans[k].clone(), format!("invalid demon: {e}")));
+        }
+
+        let record = self.record(&raw.record)?;
+        let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
+        let checks = self.checks(&raw.checks)?;
+
+        if let RobotSpec::Simulated { kind, .. } = &robot_spec
+            && !SIMULATOR_AVAILABLE
+        {
+            return Err(self.err(
+                raw.robot.get_ref().kind.span(),
+                format!(
+                    "robot kind `{}` runs in the simulator, which is not built yet (the rest of \
+                     the scenario is valid); allowed now: `replay` (a recorded log)",
+                    kind.name()
+                ),
+            ));
+        }
+
+        Ok(Scenario {
+            name,
+            description: raw.description.clone(),
+            origin: self.src.origin.to_owned(),
+            source: self.src.text.to_owned(),
+            seed,
+            ticks,
+            control_period,
+            robot: robot_spec,
+            legend,
+            actions,
+            behaviour,
+            features,
+            prediction_inputs,
+            generated: demons.len() - explicit,
+            demons,
+            record,
+            events,
+            checks,
+        })
+    }
+
+    // ---------------------------------------------------------------- robot
+
+    fn robot(
+        &self,
+        raw: &Spanned<RawRobot>,
+        control_period: Option<&Spanned<f64>>,
+    ) -> Result2<(RobotSpec, Legend, ActionSet, f64)> {
+        let r = raw.get_ref();
+        let kind = r.kind.get_ref().as_str();
+        let simulated = match kind {
+            "critterbot" => Some(SimulatedKind::Critterbot),
+            "create" => Some(SimulatedKind::Create),
+            "replay" => None,
+            other => {
+                return Err(self.err(
+                    r.kind.span(),
+                    format!(
+                        "unknown robot kind `{other}`: allowed: `critterbot`, `create` (simulated), \
+                         `replay` (a recorded log)"
+                    ),
+                ));
+            }
+        };
+        if let Some(log) = &self.overrides.replay_log {
+            return self.replay(raw, log.clone(), None, control_period, simulated);
+        }
+        match simulated {
+            Some(sim) => {
+                let replay_only: [(&str, Option<Range<usize>>); 8] = [
+                    ("log", r.log.as_ref().map(Spanned::span)),
+                    ("time_column", r.time_column.as_ref().map(Spanned::span)),
+                    ("action_column", r.action_column.as_ref().map(Spanned::span)),
+                    ("mu_column", r.mu_column.as_ref().map(Spanned::span)),
+                    ("legend", r.legend.as_ref().map(Spanned::span)),
+                    (
+                        "channels",
+                        r.channels
+                            .as_ref()
+                            .and_then(|c| c.first())
+                            .map(Spanned::span),
+                    ),
+                    (
+                        "actions",
+                        r.actions
+                            .as_ref()
+                            .and_then(|c| c.first())
+                            .map(Spanned::span),
+                    ),
+                    ("", None),
+                ];
+                for (key, span) in replay_only {
+                    if let Some(span) = span {
+                        return Err(self.err(
+                            span,
+                            format!(
+                                "`{key}` applies only to `kind = \"replay\"`: a simulated robot \
+                                 has its own legend and actions"
+                            ),
+                        ));
+                    }
+                }
+                let (legend, actions, default_period) = match sim {
+                    SimulatedKind::Critterbot => (critterbot_legend(), critterbot_actions(), 0.1),
+                    SimulatedKind::Create => (create_legend(), create_actions(), 0.03),
+                };
+                let period = match control_period {
+                    Some(p) => {
+                        let v = *p.get_ref();
+                        if !(v.is_finite() && v >= legend.cycle_seconds()) {
+                            return Err(self.err(
+                                p.span(),
+                                format!(
+                                    "`control_period` = {v} s is not allowed: it must be at least \
+                                     the robot's sensor cycle, {} s",
+                                    legend.cycle_seconds()
+                                ),
+                            ));
+                        }
+                        v
+                    }
+                    None => default_period,
+                };
+                Ok((
+                    RobotSpec::Simulated {
+                        kind: sim,
+                        control_period: period,
+                    },
+                    legend,
+                    actions,
+                    period,
+                ))
+            }
+            None => {
+                let Some(log) = &r.log else {
+                    return Err(self.err(
+                        raw.span(),
+                        "a replay robot needs `log = \"PATH\"`, a CSV relative to the scenario's \
+                         folder",
+                    ));
+                };
+                let path = self.base_dir.join(log.get_ref());
+                self.replay(raw, path, Some(log.span()), control_period, None)
+            }
+        }
+    }
+
+    fn replay(
+        &self,
+        raw: &Spanned<RawRobot>,
+        path: PathBuf,
+        log_span: Option<Range<usize>>,
+        control_period: Option<&Spanned<f64>>,
+        simulated: Option<SimulatedKind>,
+    ) -> Result2<(RobotSpec, Legend, ActionSet, f64)> {
+        let r = raw.get_ref();
+        let at = log_span.clone().unwrap_or(r.kind.span());
+        let options = ReadOptions {
+            time_column: r
+                .time_column
+                .as_ref()
+                .map_or(super::log::TIME_COLUMN.to_owned(), |t| t.get_ref().clone()),
+            action_column: r.action_column.as_ref().map(|a| a.get_ref().clone()),
+            mu_column: r.mu_column.as_ref().map(|a| a.get_ref().clone()),
+            keep_predictions: false,
+        };
+        let log = LogData::read(&path, &options).map_err(|e| {
+            self.err(
+                at.clone(),
+                format!(
+                    "{e} (`log` must name a readable CSV with a header line, relative to the \
+                     scenario's folder)"
+                ),
+            )
+        })?;
+        if log.len() < 2 {
+            return Err(self.err(
+                at,
+                format!(
+                    "log `{}` has {} full rows: a replay needs at least 2",
+                    path.display(),
+                    log.len()
+                ),
+            ));
+        }
+        if let Some(t) = &log.truncated {
+            tracing::warn!(
+                "{}:{}: the last line is cut short ({} bytes, no line end: a killed run?); it is \
+                 left out, and the {} full rows before it are replayed",
+                path.display(),
+                t.line,
+                t.bytes,
+                log.len()
+            );
+        }
+        if let Some(first) = log.non_finite.first() {
+            tracing::warn!(
+                "{}:{}: channel `{}` reads {} ({} non-finite readings in the log); a run stops \
+                 there if a feature or a question reads it",
+                path.display(),
+                first.line,
+                first.column,
+                first.value,
+                log.non_finite_count
+            );
+        }
+        let period = log.median_period().unwrap_or(0.0);
+        if !(period.is_finite() && period > 0.0) {
+            return Err(self.err(
+                at,
+                format!(
+                    "log `{}`: the time column does not advance (median step {period} s): each row \
+                     is one tick, with its time in seconds",
+                    path.display()
+                ),
+            ));
+        }
+        if let Some(p) = control_period {
+            let v = *p.get_ref();
+            if !((v - period).abs() <= 1e-6 * period.max(v.abs())) {
+                return Err(self.err(
+                    p.span(),
+                    format!(
+                        "`control_period` = {v} s does not match the log, whose rows are {period} \
+                         s apart: a replay runs at its log's period (leave `control_period` out)"
+                    ),
+                ));
+            }
+        }
+
+        // The legend and actions.
+        let beside = path.parent().map(|d| d.join("robot.json"));
+        let file: Option<(PathBuf, Option<Range<usize>>)> = match &r.legend {
+            Some(l) if self.overrides.replay_log.is_none() => {
+                Some((self.base_dir.join(l.get_ref()), Some(l.span())))
+            }
+            _ => beside.filter(|b| b.is_file()).map(|b| (b, None)),
+        };
+        let (legend, file_actions, source) = if let (Some((file, span)), true) = (
+            &file,
+            self.overrides.replay_log.is_some() || r.channels.is_none(),
+        ) {
+            let at = span.clone().unwrap_or(at.clone());
+            let text = std::fs::read_to_string(file).map_err(|e| {
+                self.err(
+                    at.clone(),
+                    format!("cannot read legend `{}`: {e}", file.display()),
+                )
+            })?;
+            let robot: RobotFile = serde_json::from_str::<RobotFile>(&text)
+                .or_else(|_| {
+                    serde_json::from_str::<Legend>(&text).map(|legend| RobotFile {
+                        legend,
+                        actions: None,
+                    })
+                })
+                .map_err(|e| {
+                    self.err(
+                        at.clone(),
+                        format!(
+                            "legend `{}` is neither a robot.json (`{{\"legend\": …, \"actions\": …}}`) \
+                             nor a legend: {e}",
+                            file.display()
+                        ),
+                    )
+                })?;
+            (
+                robot.legend,
+                robot.actions,
+                LegendSource::File(file.clone()),
+            )
+        } else if let Some(channels) = &r.channels {
+            let mut specs = Vec::with_capacity(channels.len());
+            for c in channels {
+                let c = c.get_ref();
+                let kind = c
+                    .kind
+                    .as_ref()
+                    .map_or(ChannelKind::Continuous, |k| *k.get_ref());
+                let spec = ChannelSpec::new(
+                    c.name.get_ref().clone(),
+                    c.unit.clone(),
+                    *c.min.get_ref(),
+                    *c.max.get_ref(),
+                    kind,
+                );
+                if log.channel_index(&spec.name).is_none() {
+                    return Err(self.err(
+                        c.name.span(),
+                        format!(
+                            "the log has no column `{}` (its channel columns: {})",
+                            spec.name,
+                            log.channel_names.join(", ")
+                        ),
+                    ));
+                }
+                if let Err(e) = Legend::new("replay", vec![spec.clone()], period) {
+                    return Err(self.err(c.min.span(), format!("invalid channel: {e}")));
+                }
+                specs.push(spec);
+            }
+            let legend = Legend::new("replay", specs, period)
+                .map_err(|e| self.err(channels[0].span(), format!("invalid channels: {e}")))?;
+            (legend, None, LegendSource::Scenario)
+        } else {
+            let mut specs = Vec::with_capacity(log.channel_names.len());
+            for (i, name) in log.channel_names.iter().enumerate() {
+                let (lo, hi) = log.observed_range(i).unwrap_or((0.0, 1.0));
+                let (lo, hi) = if lo < hi {
+                    (lo, hi)
+                } else {
+                    (lo - 0.5, hi + 0.5)
+                };
+                specs.push(ChannelSpec::continuous(name.clone(), "", lo, hi));
+            }
+            let legend = Legend::new(
+                simulated.map_or("replay", SimulatedKind::name),
+                specs,
+                period,
+            )
+            .map_err(|e| {
+                self.err(
+                    at.clone(),
+                    format!("cannot infer a legend from log `{}`: {e}", path.display()),
+                )
+            })?;
+            (legend, None, LegendSource::Inferred)
+        };
+        let mut columns = Vec::with_capacity(legend.len());
+        for name in legend.names() {
+            columns.push(log.channel_index(name).ok_or_else(|| {
+                self.err(
+                    at.clone(),
+                    format!(
+                        "log `{}` has no column `{name}`, which its legend lists",
+                        path.display()
+                    ),
+                )
+            })?);
+        }
+
+        let placeholder = || Command::Voltages(Vec::new());
+        let actions = if let (Some(list), None) = (&r.actions, &self.overrides.replay_log) {
+            let names: Vec<String> = list.iter().map(|a| a.get_ref().clone()).collect();
+            ActionSet::new(names.clone(), names.iter().map(|_| placeholder()).collect())
+                .map_err(|e| self.err(list[0].span(), format!("invalid `actions`: {e}")))?
+        } else if let Some(actions) = file_actions {
+            actions
+        } else if let Some(recorded) = &log.actions {
+            let mut names: Vec<String> = Vec::new();
+            for a in recorded.iter().filter(|a| !a.is_empty()) {
+                if !names.contains(a) {
+                    names.push(a.clone());
+                }
+            }
+            ActionSet::new(names.clone(), names.iter().map(|_| placeholder()).collect())
+                .map_err(|e| self.err(at.clone(), format!("invalid actions in the log: {e}")))?
+        } else {
+            ActionSet::from_pairs([("none", placeholder())]).expect("a valid action set")
+        };
+        let recorded_actions = match &log.actions {
+            Some(recorded) => {
+                let mut indices = Vec::with_capacity(recorded.len());
+                for (row, a) in recorded.iter().enumerate() {
+                    if a.is_empty() {
+                        indices.push(0);
+                        continue;
+                    }
+                    indices.push(actions.index_of(a).ok_or_else(|| {
+                        self.err(
+                            at.clone(),
+                            format!(
+                                "{}:{}: the log records action `{a}`, which is not one of the \
+                                 robot's actions ({})",
+                                path.display(),
+                                log.line(row),
+                                actions.names().join(", ")
+                            ),
+                        )
+                    })?);
+                }
+                indices
+            }
+            None => vec![0; log.len()],
+        };
+        if let Some(mu) = &log.mu
+            && let Some(row) = (0..log.len() - 1).find(|&t| !(mu[t] > 0.0 && mu[t] <= 1.0))
+        {
+            return Err(self.err(
+                at,
+                format!(
+                    "{}:{}: mu = {} is not a probability in (0, 1]",
+                    path.display(),
+                    log.line(row),
+                    mu[row]
+                ),
+            ));
+        }
+        let recorded_mu = log.mu.clone();
+        let replay = Replay {
+            log,
+            legend: legend.clone(),
+            actions: actions.clone(),
+            legend_source: source,
+            columns,
+            recorded_actions,
+            recorded_mu,
+        };
+        Ok((RobotSpec::Replay(Arc::new(replay)), legend, actions, period))
+    }
+
+    // ---------------------------------------------------------------- length
+
+    fn length(
+        &self,
+        raw: Option<&Spanned<RawLength>>,
+        period: f64,
+        replay: Option<&Replay>,
+        robot: &Spanned<RawRobot>,
+    ) -> Result2<u64> {
+        let asked = match (self.overrides.ticks, raw) {
+            (Some(t), _) => Some(t),
+            (None, Some(l)) => Some(match l.get_ref() {
+                RawLength::Ticks(t) => {
+                    let v = *t.get_ref();
+                    if v < 1 {
+                        return Err(self.err(
+                            t.span(),
+                            format!("`ticks` = {v} is not allowed: a run has at least 1 tick"),
+                        ));
+                    }
+                    v as u64
+                }
+                RawLength::Seconds(s) => {
+                    let v = *s.get_ref();
+                    if !(v.is_finite() && v >= period) {
+                        return Err(self.err(
+                            s.span(),
+                            format!(
+                                "`seconds` = {v} is not allowed: a run lasts at least one control \
+                                 period ({period} s)"
+                            ),
+                        ));
+                    }
+                    (v / period).round() as u64
+                }
+            }),
+            (None, None) => None,
+        };
+        if self.overrides.ticks == Some(0) {
+            return Err(self.err(0..0, "`--ticks 0`: a run has at least 1 tick"));
+        }
+        match replay {
+            Some(r) => {
+                let available = r.log.len() as u64 - 1;
+                Ok(match asked {
+                    Some(t) if t > available => {
+                        tracing::warn!(
+                            "the scenario asks for {t} ticks but log `{}` holds {available}: \
+                             running {available}",
+                            r.log.path.display()
+                        );
+                        available
+                    }
+                    Some(t) => t,
+                    None => available,
+                })
+            }
+            None => asked.ok_or_else(|| {
+                self.err(
+                    robot.span(),
+                    "a simulated robot needs `length = { ticks = N }` or `length = { seconds = S }`",
+                )
+            }),
+        }
+    }
+
+    // ---------------------------------------------------------------- behaviour
+
+    fn action(&self, name: &Spanned<String>, actions: &ActionSet) -> Result2<usize> {
+        actions.index_of(name.get_ref()).ok_or_else(|| {
+            self.err(
+                name.span(),
+                format!(
+                    "unknown action `{}`: the robot's actions are {}",
+                    name.get_ref(),
+                    actions.names().join(", ")
+                ),
+            )
+        })
+    }
+
+    fn channel(&self, name: &Spanned<String>, legend: &Legend) -> Result2<usize> {
+        legend.index_of(name.get_ref()).ok_or_else(|| {
+            self.err(
+                name.span(),
+                format!(
+                    "unknown channel `{}`: the robot's channels are {}",
+                    name.get_ref(),
+                    legend.names().collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })
+    }
+
+    fn probability(&self, key: &str, v: &Spanned<f64>, strict_upper: bool) -> Result2<f64> {
+        let x = *v.get_ref();
+        let ok = if strict_upper {
+            (0.0..1.0).contains(&x)
+        } else {
+            (0.0..=1.0).contains(&x)
+        };
+        if ok {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                format!(
+                    "`{key}` = {x} is not allowed: it is a probability in [0, 1{}",
+                    if strict_upper { ")" } else { "]" }
+                ),
+            ))
+        }
+    }
+
+    fn behaviour(
+        &self,
+        raw: Option<&Spanned<RawBehaviour>>,
+        legend: &Legend,
+        actions: &ActionSet,
+        is_replay: bool,
+        robot: &Spanned<RawRobot>,
+    ) -> Result2<BehaviourSpec> {
+        let Some(raw) = raw else {
+            return if is_replay {
+                Ok(BehaviourSpec::Recorded)
+            } else {
+                Err(self.err(
+                    robot.span(),
+                    "a simulated robot needs a `[behaviour]`: kind = `constant`, `random`, \
+                     `scripted` or `wall_follower`",
+                ))
+            };
+        };
+        let b = raw.get_ref();
+        let kind = b.kind.get_ref().as_str();
+        let allowed: &[&str] = match kind {
+            "recorded" => &[],
+            "constant" => &["action"],
+            "random" => &["persistence", "actions"],
+            "scripted" => &["phases", "repeat"],
+            "wall_follower" => &["wall_follower", "epsilon"],
+            "greedy" => &["demon", "epsilon"],
+            other => {
+                return Err(self.err(
+                    b.kind.span(),
+                    format!(
+                        "unknown behaviour kind `{other}`: allowed: `recorded`, `constant`, \
+                         `random`, `scripted`, `wall_follower`, `greedy`"
+                    ),
+                ));
+            }
+        };
+        let present: [(&str, Option<Range<usize>>); 8] = [
+            ("action", b.action.as_ref().map(Spanned::span)),
+            ("persistence", b.persistence.as_ref().map(Spanned::span)),
+            (
+                "actions",
+                b.actions
+                    .as_ref()
+                    .and_then(|a| a.first())
+                    .map(Spanned::span),
+            ),
+            (
+                "phases",
+                b.phases.as_ref().and_then(|a| a.first()).map(Spanned::span),
+            ),
+            ("repeat", b.repeat.map(|_| raw.span())),
+            ("epsilon", b.epsilon.as_ref().map(Spanned::span)),
+            ("wall_follower", b.wall_follower.as_ref().map(Spanned::span)),
+            ("demon", b.demon.as_ref().map(Spanned::span)),
+        ];
+        for (key, span) in present {
+            if let Some(span) = span
+                && !allowed.contains(&key)
+            {
+                return Err(self.err(
+                    span,
+                    format!(
+                        "`{key}` does not apply to behaviour `{kind}`, which takes {}",
+                        if allowed.is_empty() {
+                            "no other keys".to_owned()
+                        } else {
+                            allowed
+                                .iter()
+                                .map(|k| format!("`{k}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        }
+                    ),
+                ));
+            }
+        }
+        if is_replay && kind != "recorded" {
+            return Err(self.err(
+                b.kind.span(),
+                format!(
+                    "behaviour `{kind}` cannot drive a replay robot, whose actions are those of its \
+                     log: use `kind = \"recorded\"` or leave `[behaviour]` out"
+                ),
+            ));
+        }
+        let missing =
+            |key: &str| self.err(b.kind.span(), format!("behaviour `{kind}` needs `{key}`"));
+        Ok(match kind {
+            "recorded" => {
+                return Err(self.err(
+                    b.kind.span(),
+                    "behaviour `recorded` replays a log's actions: it needs `kind = \"replay\"` in \
+                     `[robot]`",
+                ));
+            }
+            "constant" => BehaviourSpec::Constant(
+                self.action(b.action.as_ref().ok_or_else(|| missing("action"))?, actions)?,
+            ),
+            "random" => {
+                let persistence = match &b.persistence {
+                    Some(p) => self.probability("persistence", p, true)?,
+                    None => 0.0,
+                };
+                let list = match &b.actions {
+                    Some(list) => list
+                        .iter()
+                        .map(|a| self.action(a, actions))
+                        .collect::<Result2<Vec<_>>>()?,
+                    None => (0..actions.len()).collect(),
+                };
+                if list.is_empty() {
+                    return Err(
+                        self.err(raw.span(), "behaviour `random` needs at least one action")
+                    );
+                }
+                BehaviourSpec::Random {
+                    actions: list,
+                    persistence,
+                }
+            }
+            "scripted" => {
+                let phases = b.phases.as_ref().ok_or_else(|| missing("phases"))?;
+                if phases.is_empty() {
+                    return Err(missing("phases"));
+                }
+                let mut out = Vec::with_capacity(phases.len());
+                for p in phases {
+                    let p = p.get_ref();
+                    let ticks = *p.ticks.get_ref();
+                    if ticks < 1 {
+                        return Err(self.err(
+                            p.ticks.span(),
+                            format!(
+                                "`ticks` = {ticks} is not allowed: a phase lasts at least 1 tick"
+                            ),
+                        ));
+                    }
+                    out.push((self.action(&p.action, actions)?, ticks as u64));
+                }
+                BehaviourSpec::Scripted {
+                    phases: out,
+                    repeat: b.repeat.unwrap_or(true),
+                }
+            }
+            "wall_follower" => {
+                let w = b
+                    .wall_follower
+                    .as_ref()
+                    .ok_or_else(|| missing("wall_follower"))?;
+                let w = w.get_ref();
+                let finite = |v: &Spanned<f64>| {
+                    if v.get_ref().is_finite() {
+                        Ok(*v.get_ref())
+                    } else {
+                        Err(self.err(v.span(), "a threshold must be a finite number"))
+                    }
+                };
+                BehaviourSpec::WallFollower(WallFollower {
+                    front: self.channel(&w.front, legend)?,
+                    side: self.channel(&w.side, legend)?,
+                    front_blocked: finite(&w.front_blocked)?,
+                    too_close: finite(&w.too_close)?,
+                    too_far: finite(&w.too_far)?,
+                    forward: self.action(&w.forward, actions)?,
+                    back_off: self.action(&w.back_off, actions)?,
+                    toward: self.action(&w.toward, actions)?,
+                    away: self.action(&w.away, actions)?,
+                    epsilon: match &b.epsilon {
+                        Some(e) => self.probability("epsilon", e, false)?,
+                        None => 0.05,
+                    },
+                })
+            }
+            "greedy" => {
+                return Err(self.err(
+                    b.kind.span(),
+                    "behaviour `greedy` (follow a control demon's greedy policy) is not supported \
+                     yet: the Horde does not expose a control demon's greedy action; allowed now: \
+                     `constant`, `random`, `scripted`, `wall_follower`",
+                ));
+            }
+            _ => unreachable!("kinds are checked above"),
+        })
+    }
+
+    // ---------------------------------------------------------------- features
+
+    /// The feature spec, the `prediction:NAME` inputs to resolve once the demons are known, and
+    /// the ranges given for them.
+    #[allow(clippy::type_complexity)]
+    fn features(
+        &self,
+        raw: &Spanned<RawFeatures>,
+        legend: &Legend,
+    ) -> Result2<(FeatureSpec, Vec<PendingPrediction>, Vec<(String, f64, f64)>)> {
+        let f = raw.get_ref();
+        let mut pending = Vec::new();
+        let mut check_input = |name: &Spanned<String>| -> Result2<()> {
+            if let Some(demon) = name.get_ref().strip_prefix(PREDICTION_PREFIX) {
+                pending.push(PendingPrediction {
+                    demon: demon.to_owned(),
+                    span: name.span(),
+                });
+                Ok(())
+            } else {
+                self.channel(name, legend).map(|_| ())
+            }
+        };
+        let spec = if let Some(preset) = &f.preset {
+            let explicit = f.groups.is_some() || f.pass_through.is_some() || f.bias.is_some();
+            if explicit {
+                return Err(self.err(
+                    preset.span(),
+                    "`preset` stands for a whole feature spec: give either `preset` or \
+                     `groups`/`pass_through`/`bias`, not both",
+                ));
+            }
+            let spec = features::preset(preset.get_ref()).ok_or_else(|| {
+                self.err(
+                    preset.span(),
+                    format!(
+                        "unknown feature preset `{}`: allowed: {}",
+                        preset.get_ref(),
+                        features::PRESETS.join(", ")
+                    ),
+                )
+            })?;
+            if let Err(HordeError::UnknownChannel { name, .. }) =
+                spec.build(&channel_ranges(legend), &[])
+            {
+                return Err(self.err(
+                    preset.span(),
+                    format!(
+                        "preset `{}` reads channel `{name}`, which this robot does not have (its \
+                         channels: {})",
+                        preset.get_ref(),
+                        legend.names().collect::<Vec<_>>().join(", ")
+                    ),
+                ));
+            }
+            spec
+        } else {
+            let mut groups = Vec::new();
+            for g in f.groups.iter().flatten() {
+                let g = g.get_ref();
+                for input in &g.inputs {
+                    check_input(input)?;
+                }
+                let positive = |key: &str, v: &Spanned<i64>| {
+                    usize::try_from(*v.get_ref())
+                        .ok()
+                        .filter(|&n| n >= 1)
+                        .ok_or_else(|| {
+                            self.err(
+                                v.span(),
+                                format!("`{key}` = {} is not allowed: it must be ≥ 1", v.get_ref()),
+                            )
+                        })
+                };
+                groups.push(TilingGroup::new(
+                    g.inputs.iter().map(|i| i.get_ref().clone()),
+                    positive("intervals", &g.intervals)?,
+                    positive("tilings", &g.tilings)?,
+                ));
+            }
+            let mut pass_through = Vec::new();
+            for p in f.pass_through.iter().flatten() {
+                let p = p.get_ref();
+                for c in &p.channels {
+                    check_input(c)?;
+                }
+                pass_through.push(PassThrough {
+                    channels: p.channels.iter().map(|c| c.get_ref().clone()).collect(),
+                    kind: p.kind,
+                });
+            }
+            FeatureSpec {
+                groups,
+                pass_through,
+                bias: f.bias.unwrap_or(true),
+            }
+        };
+        let mut ranges = Vec::new();
+        for r in f.prediction_ranges.iter().flatten() {
+            let r = r.get_ref();
+            let (lo, hi) = (*r.min.get_ref(), *r.max.get_ref());
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(self.err(
+                    r.min.span(),
+                    format!("range [{lo}, {hi}] is not allowed: min and max must be finite with min < max"),
+                ));
+            }
+            ranges.push((r.demon.get_ref().clone(), lo, hi));
+        }
+        Ok((spec, pending, ranges))
+    }
+
+    // ---------------------------------------------------------------- demons
+
+    fn learner(
+        &self,
+        item: &LearnerLayer<'_>,
+        defaults: &LearnerLayer<'_>,
+    ) -> Result2<(LearnerKind, LearnerParams, bool, bool, Option<Range<usize>>)> {
+        let kind_span = item.learner.or(defaults.learner).map(Spanned::span);
+        let kind = item
+            .learner
+            .or(defaults.learner)
+            .map_or(LearnerKind::Td, |k| *k.get_ref());
+        let normalise = item.normalise.or(defaults.normalise).unwrap_or(true);
+        let step = |v: f64| {
+            if normalise {
+                StepSize::PerActiveFeature(v)
+            } else {
+                StepSize::Constant(v)
+            }
+        };
+        let alpha = match item.alpha.or(defaults.alpha) {
+            Some(a) => {
+                let v = *a.get_ref();
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(self.err(
+                        a.span(),
+                        format!("`alpha` = {v} is not allowed: a step size must be finite and > 0"),
+                    ));
+                }
+                v
+            }
+            None => DEFAULT_ALPHA,
+        };
+        let alpha_h = match item.alpha_h.or(defaults.alpha_h) {
+            Some(a) => {
+                let v = *a.get_ref();
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(self.err(
+                        a.span(),
+                        format!(
+                            "`alpha_h` = {v} is not allowed: a secondary step size must be finite \
+                             and ≥ 0"
+                        ),
+                    ));
+                }
+                v
+            }
+            None => 0.0,
+        };
+        let lambda = match item.lambda.or(defaults.lambda) {
+            Some(l) => {
+                let v = *l.get_ref();
+                if !(0.0..=1.0).contains(&v) {
+                    return Err(self.err(
+                        l.span(),
+                        format!("`lambda` = {v} is not allowed: λ must lie in [0, 1]"),
+                    ));
+                }
+                v
+            }
+            None => DEFAULT_LAMBDA,
+        };
+        let mut params = LearnerParams::new(step(alpha), lambda).with_alpha_h(step(alpha_h));
+        if let Some(e) = item.lstd_epsilon.or(defaults.lstd_epsilon) {
+            let v = *e.get_ref();
+            if !(v.is_finite() && v > 0.0) {
+                return Err(self.err(
+                    e.span(),
+                    format!("`lstd_epsilon` = {v} is not allowed: it must be finite and > 0"),
+                ));
+            }
+            params.lstd_epsilon = v;
+        }
+        Ok((
+            kind,
+            params,
+            item.rupee.or(defaults.rupee).unwrap_or(false),
+            item.ude.or(defaults.ude).unwrap_or(false),
+            kind_span,
+        ))
+    }
+
+    fn gamma(&self, key: &str, v: &Spanned<f64>) -> Result2<f64> {
+        let g = *v.get_ref();
+        if (0.0..=1.0).contains(&g) {
+            Ok(g)
+        } else {
+            Err(self.err(
+                v.span(),
+                format!("`{key}` = {g} is not allowed: γ must lie in [0, 1]"),
+            ))
+        }
+    }
+
+    fn expression(&self, text: &Spanned<String>, names: &[&str]) -> Result2<Expression> {
+        Expression::over_channels(text.get_ref(), names).map_err(|e| match e {
+            HordeError::InvalidExpression {
+                column, message, ..
+            } => {
+                // The span starts at the opening quote.
+                let at = text.span().start + 1 + column.saturating_sub(1);
+                self.err(at..at, format!("invalid expression: {message}"))
+            }
+            other => self.err(text.span(), format!("invalid expression: {other}")),
+        })
+    }
+
+    fn cumulant(
+        &self,
+        raw: &Spanned<RawCumulant>,
+        ctx: &DemonContext<'_>,
+        earlier: &[DemonSpec],
+    ) -> Result2<Cumulant> {
+        Ok(match raw.get_ref() {
+            RawCumulant::Channel(name) => Cumulant::Channel(
+                ctx.names
+                    .iter()
+                    .position(|n| n == name.get_ref())
+                    .ok_or_else(|| {
+                        self.err(
+                            name.span(),
+                            format!(
+                                "unknown channel `{}`: the robot's channels are {}",
+                                name.get_ref(),
+                                ctx.names.join(", ")
+                            ),
+                        )
+                    })?,
+            ),
+            RawCumulant::Feature(i) => {
+                let v = *i.get_ref();
+                match usize::try_from(v).ok().filter(|&k| k < ctx.n_features) {
+                    Some(k) => Cumulant::Feature(k),
+                    None => {
+                        return Err(self.err(
+                            i.span(),
+                            format!(
+                                "feature {v} does not exist: features are numbered 0 to {}",
+                                ctx.n_features - 1
+                            ),
+                        ));
+                    }
+                }
+            }
+            RawCumulant::Constant(c) => {
+                if !c.get_ref().is_finite() {
+                    return Err(self.err(c.span(), "a constant cumulant must be finite"));
+                }
+                Cumulant::Constant(*c.get_ref())
+            }
+            RawCumulant::Expression(e) => Cumulant::Expression(self.expression(e, ctx.names)?),
+            RawCumulant::Outcome(inner) => {
+                Cumulant::Outcome(Box::new(self.cumulant(inner, ctx, earlier)?))
+            }
+            RawCumulant::Prediction(name) => {
+                let id = earlier
+                    .iter()
+                    .position(|d| &d.name == name.get_ref())
+                    .ok_or_else(|| {
+                        self.err(
+                            name.span(),
+                            format!(
+                                "no demon `{}` is declared before this one: a prediction cumulant \
+                                 reads an earlier demon",
+                                name.get_ref()
+                            ),
+                        )
+                    })?;
+                Cumulant::Prediction(DemonId(id))
+            }
+        })
+    }
+
+    fn termination(&self, raw: &Spanned<RawTermination>, names: &[&str]) -> Result2<Termination> {
+        Ok(match raw.get_ref() {
+            RawTermination::Constant(g) => Termination::Constant(self.gamma("constant", g)?),
+            RawTermination::Event {
+                when,
+                during,
+                otherwise,
+            } => Termination::Event {
+                when: self.expression(when, names)?,
+                during: during
+                    .as_ref()
+                    .map_or(Ok(0.0), |d| self.gamma("during", d))?,
+                otherwise: self.gamma("otherwise", otherwise)?,
+            },
+            RawTermination::Soft {
+                when,
+                during,
+                otherwise,
+            } => Termination::Event {
+                when: self.expression(when, names)?,
+                during: self.gamma("during", during)?,
+                otherwise: self.gamma("otherwise", otherwise)?,
+            },
+            RawTermination::Function(e) => Termination::Function(self.expression(e, names)?),
+        })
+    }
+
+    fn demon(
+        &self,
+        raw: &Spanned<RawDemon>,
+        defaults: &LearnerLayer<'_>,
+        ctx: &DemonContext<'_>,
+        earlier: &[DemonSpec],
+    ) -> Result2<DemonSpec> {
+        let d = raw.get_ref();
+        let name = d.name.get_ref();
+        if name.is_empty() || name.contains(|c: char| c.is_whitespace() || c == ',' || c == '"') {
+            return Err(self.err(
+                d.name.span(),
+                format!(
+                    "demon name `{name}` is not allowed: a name is non-empty, with no whitespace, \
+                     commas or quotes (it becomes the log column `pred:{name}`)"
+                ),
+            ));
+        }
+        if earlier.iter().any(|e| &e.name == name) {
+            return Err(self.err(
+                d.name.span(),
+                format!("a demon called `{name}` is already declared: names are unique"),
+            ));
+        }
+        let (kind, params, rupee, ude, kind_span) = self.learner(&layer!(d), defaults)?;
+        let cumulant = self.cumulant(&d.cumulant, ctx, earlier)?;
+        let termination = match (&d.gamma, &d.termination) {
+            (Some(g), None) => Termination::Constant(self.gamma("gamma", g)?),
+            (None, Some(t)) => self.termination(t, ctx.names)?,
+            (Some(g), Some(_)) => {
+                return Err(self.err(
+                    g.span(),
+                    "give either `gamma` (a constant) or `termination`, not both",
+                ));
+            }
+            (None, None) => {
+                return Err(self.err(
+                    d.name.span(),
+                    format!("demon `{name}` needs `gamma = γ` or a `termination`"),
+                ));
+            }
+        };
+        let own_id = DemonId(earlier.len());
+        let policy = match &d.policy {
+            None if kind == LearnerKind::GreedyGq => TargetPolicy::Greedy(own_id),
+            None => TargetPolicy::Behaviour,
+            Some(p) => self.policy(p, ctx, earlier, own_id, kind)?,
+        };
+        self.check_policy_fits(
+            &policy,
+            kind,
+            kind_span.unwrap_or(d.name.span()),
+            d.policy.as_ref().map(Spanned::span),
+            ctx,
+        )?;
+        Ok(DemonSpec {
+            name: name.clone(),
+            question: Question {
+                cumulant,
+                termination,
+                policy,
+            },
+            kind,
+            params,
+            rupee,
+            ude,
+        })
+    }
+
+    fn check_policy_fits(
+        &self,
+        policy: &TargetPolicy,
+        kind: LearnerKind,
+        kind_span: Range<usize>,
+        policy_span: Option<Range<usize>>,
+        ctx: &DemonContext<'_>,
+    ) -> Result2<()> {
+        let on_policy_only = matches!(kind, LearnerKind::Td | LearnerKind::TrueOnlineTd);
+        if on_policy_only && !policy.is_behaviour() {
+            return Err(self.err(
+                kind_span,
+                format!(
+                    "learner `{kind}` is on-policy only: with a target policy other than the \
+                     behaviour use `gtd`, `htd`, `gq` or `off_policy_td`"
+                ),
+            ));
+        }
+        if !policy.is_behaviour() && !ctx.has_mu {
+            return Err(self.err(
+                policy_span.unwrap_or(kind_span),
+                "an off-policy demon needs the behaviour's probabilities, and the replayed log has \
+                 no `mu` column: only `policy = \"behaviour\"` demons can learn from it",
+            ));
+        }
+        Ok(())
+    }
+
+    fn policy(
+        &self,
+        raw: &Spanned<RawPolicy>,
+        ctx: &DemonContext<'_>,
+        earlier: &[DemonSpec],
+        own_id: DemonId,
+        kind: LearnerKind,
+    ) -> Result2<TargetPolicy> {
+        Ok(match raw.get_ref() {
+            RawPolicy::Behaviour => TargetPolicy::Behaviour,
+            RawPolicy::Constant(a) => TargetPolicy::Constant(self.action(a, ctx.actions)?),
+            RawPolicy::Gibbs { seed, parameters } => {
+                let n = ctx.n_features * ctx.actions.len().max(1);
+                let k = usize::try_from(*parameters.get_ref())
+                    .ok()
+                    .filter(|&k| k >= 1 && k <= n)
+                    .ok_or_else(|| {
+                        self.err(
+                            parameters.span(),
+                            format!(
+                                "`parameters` = {} is not allowed: a Gibbs policy has 1 to {n} \
+                                 parameters (features × actions)",
+                                parameters.get_ref()
+                            ),
+                        )
+                    })?;
+                let seed = seed.map_or(ctx.seed.wrapping_add(own_id.0 as u64), |s| s as u64);
+                TargetPolicy::Gibbs(random_gibbs(n, k, seed))
+            }
+            RawPolicy::Greedy(name) => {
+                if kind == LearnerKind::GreedyGq && name.get_ref().is_empty() {
+                    TargetPolicy::Greedy(own_id)
+                } else {
+                    let id = earlier
+                        .iter()
+                        .position(|d| &d.name == name.get_ref())
+                        .filter(|&i| earlier[i].kind == LearnerKind::GreedyGq)
+                        .ok_or_else(|| {
+                            self.err(
+                                name.span(),
+                                format!(
+                                    "no control demon (`learner = \"greedy_gq\"`) `{}` is declared \
+                                     before this one",
+                                    name.get_ref()
+                                ),
+                            )
+                        })?;
+                    TargetPolicy::Greedy(DemonId(id))
+                }
+            }
+        })
+    }
+
+    fn generate(
+        &self,
+        raw: &Spanned<RawGenerator>,
+        defaults: &LearnerLayer<'_>,
+        ctx: &DemonContext<'_>,
+        legend: &Legend,
+    ) -> Result2<Vec<DemonSpec>> {
+        let g = raw.get_ref();
+        let kind_name = g.kind.get_ref().as_str();
+        let allowed: &[&str] = match kind_name {
+            "every_sensor" => &["channels"],
+            "random_features" => &["count", "seed", "include_bias"],
+            "every_policy" => &["channels", "policies"],
+            other => {
+                return Err(self.err(
+                    g.kind.span(),
+                    format!(
+                        "unknown generator `{other}`: allowed: `every_sensor` (each channel × γ), \
+                         `random_features` (N random features × γ), `every_policy` (each \
+                         constant-action policy × channel × γ)"
+                    ),
+                ));
+            }
+        };
+        let present: [(&str, Option<Range<usize>>); 5] = [
+            (
+                "channels",
+                g.channels
+                    .as_ref()
+                    .and_then(|c| c.first())
+                    .map(Spanned::span),
+            ),
+            ("count", g.count.as_ref().map(Spanned::span)),
+            ("seed", g.seed.map(|_| raw.span())),
+            ("include_bias", g.include_bias.map(|_| raw.span())),
+            (
+                "policies",
+                g.policies
+                    .as_ref()
+                    .and_then(|c| c.first())
+                    .map(Spanned::span),
+            ),
+        ];
+        for (key, span) in present {
+            if let Some(span) = span
+                && !allowed.contains(&key)
+            {
+                return Err(self.err(
+                    span,
+                    format!("`{key}` does not apply to generator `{kind_name}`"),
+                ));
+            }
+        }
+        let gammas = g
+            .gammas
+            .get_ref()
+            .iter()
+            .map(|v| self.gamma("gammas", v))
+            .collect::<Result2<Vec<f64>>>()?;
+        if gammas.is_empty() {
+            return Err(self.err(g.gammas.span(), "`gammas` needs at least one γ"));
+        }
+        let mut learner_layer = layer!(g);
+        if kind_name == "every_policy"
+            && learner_layer.learner.is_none()
+            && defaults.learner.is_none()
+        {
+            learner_layer.learner = None;
+        }
+        let (mut kind, params, rupee, ude, kind_span) = self.learner(&learner_layer, defaults)?;
+        if kind_name == "every_policy"
+            && g.learner.is_none()
+            && matches!(kind, LearnerKind::Td | LearnerKind::TrueOnlineTd)
+        {
+            // Off-policy questions need an off-policy learner: GTD(λ) unless one is named here.
+            kind = LearnerKind::Gtd;
+        }
+        let channels: Vec<usize> = match &g.channels {
+            Some(list) => list
+                .iter()
+                .map(|c| self.channel(c, legend))
+                .collect::<Result2<_>>()?,
+            None => (0..legend.len()).collect(),
+        };
+        let make = |name: String, cumulant: Cumulant, gamma: f64, policy: TargetPolicy| DemonSpec {
+            name,
+            question: Question {
+                cumulant,
+                termination: Termination::Constant(gamma),
+                policy,
+            },
+            kind,
+            params,
+            rupee,
+            ude,
+        };
+        let mut out = Vec::new();
+        match kind_name {
+            "every_sensor" => {
+                for &c in &channels {
+                    for &gamma in &gammas {
+                        out.push(make(
+                            format!("{}@{gamma:?}", ctx.names[c]),
+                            Cumulant::Channel(c),
+                            gamma,
+                            TargetPolicy::Behaviour,
+                        ));
+                    }
+                }
+            }
+            "random_features" => {
+                let count = g.count.as_ref().ok_or_else(|| {
+                    self.err(g.kind.span(), "generator `random_features` needs `count`")
+                })?;
+                let pool = if g.include_bias.unwrap_or(false) {
+                    ctx.n_features
+                } else {
+                    // The bias, when there is one, is the last feature.
+                    ctx.n_features.saturating_sub(1).max(1)
+                };
+                let k = usize::try_from(*count.get_ref())
+                    .ok()
+                    .filter(|&k| k >= 1 && k <= pool)
+                    .ok_or_else(|| {
+                        self.err(
+                            count.span(),
+                            format!(
+                                "`count` = {} is not allowed: draw 1 to {pool} distinct features",
+                                count.get_ref()
+                            ),
+                        )
+                    })?;
+                let seed = g.seed.map_or(ctx.seed, |s| s as u64);
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let mut picked = sample(&mut rng, pool, k).into_vec();
+                picked.sort_unstable();
+                for &f in &picked {
+                    for &gamma in &gammas {
+                        out.push(make(
+                            format!("x{f}@{gamma:?}"),
+                            Cumulant::Feature(f),
+                            gamma,
+                            TargetPolicy::Behaviour,
+                        ));
+                    }
+                }
+            }
+            "every_policy" => {
+                let policies: Vec<usize> = match &g.policies {
+                    Some(list) => list
+                        .iter()
+                        .map(|a| self.action(a, ctx.actions))
+                        .collect::<Result2<_>>()?,
+                    None => (0..ctx.actions.len()).collect(),
+                };
+                self.check_policy_fits(
+                    &TargetPolicy::Constant(0),
+                    kind,
+                    kind_span.unwrap_or(g.kind.span()),
+                    Some(g.kind.span()),
+                    ctx,
+                )?;
+                for &a in &policies {
+                    for &c in &channels {
+                        for &gamma in &gammas {
+                            out.push(make(
+                                format!(
+                                    "{}:{}@{gamma:?}",
+                                    ctx.actions.name(a).unwrap_or("?"),
+                                    ctx.names[c]
+                                ),
+                                Cumulant::Channel(c),
+                                gamma,
+                                TargetPolicy::Constant(a),
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => unreachable!("kinds are checked above"),
+        }
+        Ok(out)
+    }
+
+    // ---------------------------------------------------------------- the rest
+
+    fn record(&self, raw: &RawRecord) -> Result2<RecordSpec> {
+        let positive = |key: &str, v: &Option<Spanned<i64>>, default: u64| -> Result2<u64> {
+            match v {
+                None => Ok(default),
+                Some(v) => u64::try_from(*v.get_ref())
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .ok_or_else(|| {
+                        self.err(
+                            v.span(),
+                            format!("`{key}` = {} is not allowed: it must be ≥ 1", v.get_ref()),
+                        )
+                    }),
+            }
+        };
+        Ok(RecordSpec {
+            predictions: raw.predictions.unwrap_or(true),
+            flush_every: positive("flush_every", &raw.flush_every, 1)?,
+            checkpoints: positive("checkpoints", &raw.checkpoints, 10)? as usize,
+            evaluate_at_most: positive("evaluate_at_most", &raw.evaluate_at_most, 256)? as usize,
+            plots: raw.plots.unwrap_or(true),
+        })
+    }
+
+    fn events(
+        &self,
+        raw: &[Spanned<RawEvent>],
+        period: f64,
+        ticks: u64,
+        is_replay: bool,
+    ) -> Result2<Vec<ScheduledEvent>> {
+        let mut out = Vec::with_capacity(raw.len());
+        for e in raw {
+            let ev = e.get_ref();
+            let tick = match (&ev.tick, &ev.seconds) {
+                (Some(t), None) => u64::try_from(*t.get_ref()).map_err(|_| {
+                    self.err(
+                        t.span(),
+                        format!("`tick` = {} is not allowed: it must be ≥ 0", t.get_ref()),
+                    )
+                })?,
+                (None, Some(s)) => {
+                    let v = *s.get_ref();
+                    if !(v.is_finite() && v >= 0.0) {
+                        return Err(self.err(
+                            s.span(),
+                            format!("`seconds` = {v} is not allowed: it must be ≥ 0"),
+                        ));
+                    }
+                    (v / period).round() as u64
+                }
+                _ => {
+                    return Err(self.err(
+                        e.span(),
+                        "an event needs exactly one of `tick = N` and `seconds = S`",
+                    ));
+                }
+            };
+            if tick >= ticks {
+                return Err(self.err(
+                    ev.tick.as_ref().map_or_else(|| e.span(), Spanned::span),
+                    format!("the event at tick {tick} is past the end of the run ({ticks} ticks)"),
+                ));
+            }
+            let name = ev.event.get_ref().as_str();
+            let world = match name {
+                "negate_weights" => None,
+                "lamp_off" => Some(WorldEvent::LampOff),
+                "lamp_on" => Some(WorldEvent::LampOn),
+                "add_load" => Some(WorldEvent::AddLoad),
+                "remove_load" => Some(WorldEvent::RemoveLoad),
+                "change_floor" => {
+                    let floor = ev.floor.as_ref().ok_or_else(|| {
+                        self.err(
+                            ev.event.span(),
+                            "`change_floor` needs `floor = \"wood\"` or `\"carpet\"`",
+                        )
+                    })?;
+                    if !matches!(floor.get_ref().as_str(), "wood" | "carpet") {
+                        return Err(self.err(
+                            floor.span(),
+                            format!(
+                                "unknown floor `{}`: allowed: `wood`, `carpet`",
+                                floor.get_ref()
+                            ),
+                        ));
+                    }
+                    Some(WorldEvent::ChangeFloor(floor.get_ref().clone()))
+                }
+                other => {
+                    return Err(self.err(
+                        ev.event.span(),
+                        format!(
+                            "unknown event `{other}`: allowed: `negate_weights`, and in simulation \
+                             `lamp_off`, `lamp_on`, `add_load`, `remove_load`, `change_floor`"
+                        ),
+                    ));
+                }
+            };
+            if let (Some(f), false) = (&ev.floor, name == "change_floor") {
+                return Err(self.err(
+                    f.span(),
+                    "`floor` applies only to `event = \"change_floor\"`",
+                ));
+            }
+            if world.is_some() && is_replay {
+                return Err(self.err(
+                    ev.event.span(),
+                    format!(
+                        "event `{name}` changes the simulated world, so it needs a simulated robot \
+                         (`kind = \"critterbot\"` or `\"create\"`); a replay can only \
+                         `negate_weights`"
+                    ),
+                ));
+            }
+            out.push(ScheduledEvent {
+                tick,
+                kind: world.map_or(EventKind::NegateWeights, EventKind::World),
+            });
+        }
+        out.sort_by_key(|e| e.tick);
+        Ok(out)
+    }
+
+    fn checks(&self, raw: &RawChecks) -> Result2<Checks> {
+        let non_negative = |key: &str, v: &Option<Spanned<f64>>| -> Result2<Option<f64>> {
+            match v {
+                None => Ok(None),
+                Some(v) if v.get_ref().is_finite() && *v.get_ref() >= 0.0 => Ok(Some(*v.get_ref())),
+                Some(v) => Err(self.err(
+                    v.span(),
+                    format!(
+                        "`{key}` = {} is not allowed: it must be finite and ≥ 0",
+                        v.get_ref()
+                    ),
+                )),
+            }
+        };
+        Ok(Checks {
+            median_nmse_at_most: non_negative("median_nmse_at_most", &raw.median_nmse_at_most)?,
+            mean_nmse_at_most: non_negative("mean_nmse_at_most", &raw.mean_nmse_at_most)?,
+            ticks_per_second_at_least: non_negative(
+                "ticks_per_second_at_least",
+                &raw.ticks_per_second_at_least,
+            )?,
+            diverged_at_most: match &raw.diverged_at_most {
+                None => None,
+                Some(v) => Some(usize::try_from(*v.get_ref()).map_err(|_| {
+                    self.err(
+                        v.span(),
+                        format!(
+                            "`diverged_at_most` = {} is not allowed: it must be ≥ 0",
+                            v.get_ref()
+                        ),
+                    )
+                })?),
+            },
+        })
+    }
+}
+
+/// What a demon's names resolve against.
+struct DemonContext<'a> {
+    names: &'a [&'a str],
+    actions: &'a ActionSet,
+    n_features: usize,
+    seed: u64,
+    /// Whether the behaviour's probabilities are known (a replayed log may lack them).
+    has_mu: bool,
+}
+
+/// A run directory's `robot.json`: the legend and actions a log was recorded with.
+#[derive(Debug, serde::Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    pub legend: Legend,
+    pub actions: Option<ActionSet>,
+}
+
+/// A random Gibbs policy with `k` N(0, 1) parameters over `n` state-action features.
+fn random_gibbs(n: usize, k: usize, seed: u64) -> GibbsPolicy {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut idx = sample(&mut rng, n, k).into_vec();
+    idx.sort_unstable();
+    let pairs: Vec<(usize, f64)> = idx
+        .into_iter()
+        .map(|i| (i, rng.sample::<f64, _>(StandardNormal)))
+        .collect();
+    GibbsPolicy {
+        theta: SparseVec::from_pairs(n, pairs).expect("distinct indices below n"),
+    }
+}
+
+/// Builds a Horde with `demons`; on error, the index of the demon at fault.
+fn build_horde(
+    demons: &[DemonSpec],
+    n_features: usize,
+    n_actions: usize,
+) -> Result<Horde, (usize, HordeError)> {
+    let mut horde = Horde::new(n_features, n_actions);
+    for (k, d) in demons.iter().enumerate() {
+        let id = horde
+            .add(d.name.clone(), d.question.clone(), d.kind, &d.params)
+            .map_err(|e| (k, e))?;
+        if d.rupee {
+            let beta_0 = (1.0 - d.params.lambda) * alpha_0(&d.params) / 30.0;
+            horde
+                .monitor_rupee(id, d.params.alpha.scaled(5.0), beta_0)
+                .map_err(|e| (k, e))?;
+        }
+        if d.ude {
+            horde
+                .monitor_ude(id, (10.0 * alpha_0(&d.params)).min(1.0), 1e-3)
+                .map_err(|e| (k, e))?;
+        }
+    }
+    Ok(horde)
+}
+
+fn alpha_0(p: &LearnerParams) -> f64 {
+    match p.alpha {
+        StepSize::Constant(a) | StepSize::PerActiveFeature(a) => a,
+    }
+}

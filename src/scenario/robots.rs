@@ -1,0 +1,160 @@
+//! Which robot a scenario drives, and the one place where a robot is built from its spec:
+//! [`build_robot`]. A replay robot ([`ReplayRobot`]) is built here; the simulated Critterbot and
+//! Create will be built here too, once the simulator (`src/sim/`) exists — see [`build_robot`].
+
+use std::sync::Arc;
+
+use super::log::LogData;
+use crate::robot::{ActionSet, Command, Legend, Observation, Robot, RobotError};
+
+/// A simulated robot of the digital twin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimulatedKind {
+    Critterbot,
+    Create,
+}
+
+impl SimulatedKind {
+    /// The kind's name in a scenario.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimulatedKind::Critterbot => "critterbot",
+            SimulatedKind::Create => "create",
+        }
+    }
+}
+
+/// Whether the simulator is built into this binary. It is not yet: a scenario with a simulated
+/// robot validates everything else and then stops at its `kind` with a clear message.
+pub const SIMULATOR_AVAILABLE: bool = false;
+
+/// Where a replay's legend came from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LegendSource {
+    /// Channels listed in the scenario.
+    Scenario,
+    /// A JSON file (a run's `robot.json`, or a bare legend).
+    File(std::path::PathBuf),
+    /// The CSV header, with each channel's range taken from its readings.
+    Inferred,
+}
+
+/// A recorded log, ready to replay: the legend and actions it is read with, and what each row
+/// recorded.
+#[derive(Debug)]
+pub struct Replay {
+    pub log: LogData,
+    pub legend: Legend,
+    pub actions: ActionSet,
+    pub legend_source: LegendSource,
+    /// For each channel of the legend, its column in the log.
+    pub columns: Vec<usize>,
+    /// The action index of each row (0 when the log records no action; unused on the last row).
+    pub recorded_actions: Vec<usize>,
+    /// `μ(A_t|S_t)` of each row, when the log records it.
+    pub recorded_mu: Option<Vec<f64>>,
+}
+
+impl Replay {
+    /// The observation of row `row`.
+    pub fn observation(&self, row: usize) -> Observation {
+        let values = self.log.row(row);
+        Observation::new(
+            self.log.time[row],
+            self.columns.iter().map(|&c| values[c]).collect(),
+        )
+    }
+}
+
+/// What a scenario says about its robot, validated.
+#[derive(Clone, Debug)]
+pub enum RobotSpec {
+    /// A simulated robot, advanced one control period per tick.
+    Simulated {
+        kind: SimulatedKind,
+        control_period: f64,
+    },
+    /// A log, replayed row by row.
+    Replay(Arc<Replay>),
+}
+
+/// Builds the robot a scenario names. `seed` seeds whatever is random in a simulated world.
+///
+/// This is the seam where the simulator plugs in: the `Simulated` arm will become
+/// `Ok(Box::new(crate::sim::SimRobot::new(kind, control_period, seed)?))`, for a type that
+/// implements [`Robot`] with the legend and actions of `crate::robot::critterbot_legend()` /
+/// `critterbot_actions()` (or the Create's), advances the world by exactly `control_period`
+/// seconds per [`Robot::step`] (physics sub-steps inside), and is deterministic given `seed`.
+/// Then set [`SIMULATOR_AVAILABLE`] to true, and handle the scripted world events
+/// ([`super::WorldEvent`]) in the runner's `apply_world_event`.
+pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn Robot>, RobotError> {
+    let _ = seed;
+    match spec {
+        RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
+            robot: kind.name().to_owned(),
+            message: "the simulator is not built yet".into(),
+        }),
+        RobotSpec::Replay(replay) => Ok(Box::new(ReplayRobot::new(Arc::clone(replay)))),
+    }
+}
+
+/// A [`Robot`] over a recorded log: [`observe`](Robot::observe) gives the first row, each
+/// [`step`](Robot::step) the next. The actions were taken when the log was recorded, so a step
+/// accepts only the recorded action of its row (a runner that sends another has a bug, and is
+/// told so); a step past the last row is [`RobotError::EndOfStream`].
+#[derive(Debug)]
+pub struct ReplayRobot {
+    replay: Arc<Replay>,
+    position: usize,
+}
+
+impl ReplayRobot {
+    pub fn new(replay: Arc<Replay>) -> Self {
+        Self {
+            replay,
+            position: 0,
+        }
+    }
+}
+
+impl Robot for ReplayRobot {
+    fn legend(&self) -> &Legend {
+        &self.replay.legend
+    }
+
+    fn actions(&self) -> &ActionSet {
+        &self.replay.actions
+    }
+
+    fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
+        let replay = &self.replay;
+        replay.actions.resolve(command)?;
+        if let Command::Discrete(a) = command
+            && replay.log.actions.is_some()
+            && *a != replay.recorded_actions[self.position]
+        {
+            return Err(RobotError::Device {
+                robot: replay.legend.robot().to_owned(),
+                message: format!(
+                    "row {} of the log recorded action {} but the loop sent action {a}",
+                    self.position, replay.recorded_actions[self.position]
+                ),
+            });
+        }
+        let next = self.position + 1;
+        if next >= replay.log.len() {
+            return Err(RobotError::EndOfStream {
+                steps: self.position,
+            });
+        }
+        self.position = next;
+        Ok(replay.observation(next))
+    }
+
+    fn observe(&mut self) -> Result<Observation, RobotError> {
+        if self.replay.log.is_empty() {
+            return Err(RobotError::EndOfStream { steps: 0 });
+        }
+        Ok(self.replay.observation(self.position))
+    }
+}

@@ -1,0 +1,457 @@
+//! The lockstep runner (DESIGN.md, "one lockstep tick"). Each tick `t`:
+//!
+//! 1. scheduled events of tick `t` happen (e.g. every weight negated);
+//! 2. the behaviour picks `A_t` from `S_t`, with its probability `μ(A_t|S_t)`;
+//! 3. row `t` of the log is written: `S_t`, `A_t`, `μ`, and every prediction `V_t`;
+//! 4. the robot carries out `A_t` for one control period and returns `S_{t+1}`;
+//! 5. the features `x_{t+1}` are computed from `S_{t+1}` (and, for predictive features, the
+//!    predictions `V_t`);
+//! 6. the Horde learns from the transition `(x_t, A_t, x_{t+1})`, giving `V_{t+1}`;
+//! 7. for the evaluated demons, `Z_{t+1}` and `γ_{t+1}` are recorded for the offline evaluation.
+//!
+//! In simulation and replay nothing depends on the wall clock, so the same scenario and seed give
+//! the same log, byte for byte. With `realtime`, each tick is paced to the control period; a tick
+//! that overruns it is counted (the robot keeps its last command, SPEC §5).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::behaviour::Behaviour;
+use super::config::{EventKind, RobotFile, Scenario};
+use super::error::RunError;
+use super::log::LogWriter;
+use super::report::{self, Series, Summary};
+use super::robots::{RobotSpec, build_robot};
+use crate::horde::features::FeatureFunction;
+use crate::horde::{DemonId, Horde, Signals, SparseVec, Step, UnbiasedEma};
+use crate::robot::{Command, Robot};
+
+/// How a run reports its progress while it runs (the binary draws a progress bar with it).
+pub trait Progress {
+    /// The run starts; it will take `ticks` ticks.
+    fn start(&mut self, ticks: u64) {
+        let _ = ticks;
+    }
+    /// Every few ticks.
+    fn update(&mut self, status: &ProgressStatus) {
+        let _ = status;
+    }
+    /// The loop is over (the reports are being written).
+    fn finish(&mut self) {}
+}
+
+/// What [`Progress::update`] is told.
+#[derive(Clone, Debug)]
+pub struct ProgressStatus {
+    pub tick: u64,
+    pub ticks: u64,
+    pub simulated_seconds: f64,
+    /// The median, over the evaluated demons, of a moving average of `|Z' + γ'V' − V|` (a TD
+    /// error of the recorded predictions: the returns themselves are only known at the end).
+    pub median_td_error: Option<f64>,
+}
+
+/// A [`Progress`] that reports nothing.
+#[derive(Debug, Default)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {}
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The output directory: created, and must not already hold files.
+    pub out: PathBuf,
+    /// Pace each tick to the control period.
+    pub realtime: bool,
+}
+
+/// What a run produced.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    pub summary: Summary,
+    pub out: PathBuf,
+}
+
+impl RunOutcome {
+    /// Whether every declared check passed.
+    pub fn passed(&self) -> bool {
+        self.summary.passed
+    }
+}
+
+/// Runs a validated scenario on the robot it names, writing the log and reports into
+/// `options.out`.
+pub fn run(
+    scenario: &Scenario,
+    options: &RunOptions,
+    progress: &mut dyn Progress,
+) -> Result<RunOutcome, RunError> {
+    let mut robot = build_robot(&scenario.robot, scenario.seed)
+        .map_err(|source| RunError::Robot { tick: 0, source })?;
+    run_with_robot(scenario, robot.as_mut(), options, progress)
+}
+
+/// Creates `out` (and its parents), refusing a directory that already holds files.
+fn prepare_out(out: &Path) -> Result<(), RunError> {
+    if out.is_dir()
+        && std::fs::read_dir(out)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true)
+    {
+        return Err(RunError::OutputExists(out.to_owned()));
+    }
+    std::fs::create_dir_all(out).map_err(|source| RunError::Write {
+        path: out.to_owned(),
+        source,
+    })
+}
+
+pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
+    std::fs::File::create(path)
+        .and_then(|mut f| f.write_all(bytes))
+        .map_err(|source| RunError::Write {
+            path: path.to_owned(),
+            source,
+        })
+}
+
+/// The inputs `prediction:NAME` of the feature function, read from `prediction`: a demon's
+/// prediction that is not finite (it diverged) is fed as 0.
+pub(crate) fn prediction_inputs(
+    scenario: &Scenario,
+    prediction: impl Fn(DemonId) -> f64,
+) -> Vec<f64> {
+    scenario
+        .prediction_inputs
+        .iter()
+        .map(|p| {
+            let v = prediction(p.demon);
+            if v.is_finite() { v } else { 0.0 }
+        })
+        .collect()
+}
+
+/// `Z_{t+1}` and `γ_{t+1}` of demon `k` at observation `S_{t+1}`.
+pub(crate) fn cumulant_and_gamma(
+    scenario: &Scenario,
+    k: usize,
+    obs_tp1: &[f64],
+    x_tp1: &SparseVec,
+    predictions_tp1: &[f64],
+) -> (f64, f64) {
+    let signals = Signals {
+        channels: obs_tp1,
+        features: x_tp1,
+        predictions: predictions_tp1,
+    };
+    let q = &scenario.demons[k].question;
+    let gamma = q.termination.gamma(&signals);
+    (q.cumulant.value(&signals, gamma), gamma)
+}
+
+/// Runs a validated scenario on `robot` (the robot [`run`] builds, or any other: tests drive a
+/// [`ScriptedRobot`](crate::robot::ScriptedRobot)).
+pub fn run_with_robot(
+    scenario: &Scenario,
+    robot: &mut dyn Robot,
+    options: &RunOptions,
+    progress: &mut dyn Progress,
+) -> Result<RunOutcome, RunError> {
+    let out = &options.out;
+    prepare_out(out)?;
+    write_file(&out.join("scenario.toml"), scenario.source.as_bytes())?;
+    let robot_file = RobotFile {
+        legend: robot.legend().clone(),
+        actions: Some(robot.actions().clone()),
+    };
+    write_file(
+        &out.join("robot.json"),
+        serde_json::to_string_pretty(&robot_file)
+            .expect("a legend serialises")
+            .as_bytes(),
+    )?;
+
+    let features: FeatureFunction = scenario.feature_function();
+    let mut horde: Horde = scenario.build_horde(features.n());
+    let replay = scenario.replay();
+    let mut behaviour = Behaviour::new(&scenario.behaviour, scenario.actions.len(), replay);
+    let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+    let names: Vec<&str> = scenario.legend.names().collect();
+    let demon_names: Vec<&str> = scenario.demons.iter().map(|d| d.name.as_str()).collect();
+    let logged: &[&str] = if scenario.record.predictions {
+        &demon_names
+    } else {
+        &[]
+    };
+    let log_path = out.join("log.csv");
+    let mut log = LogWriter::create(&log_path, &names, logged, scenario.record.flush_every)?;
+
+    let ticks = scenario.ticks;
+    let evaluated = scenario.evaluated_demons();
+    let mut series: Vec<Series> = evaluated
+        .iter()
+        .map(|&k| Series::with_capacity(k, ticks as usize))
+        .collect();
+    let mut td_error: Vec<UnbiasedEma> = evaluated
+        .iter()
+        .map(|_| UnbiasedEma::new(0.01).expect("a valid rate"))
+        .collect();
+
+    let line_of = |row: u64| -> String {
+        match replay {
+            Some(r) if (row as usize) < r.log.len() => {
+                format!(
+                    " ({} line {})",
+                    r.log.path.display(),
+                    r.log.line(row as usize)
+                )
+            }
+            _ => String::new(),
+        }
+    };
+    let mut obs_t = robot
+        .observe()
+        .map_err(|source| RunError::Robot { tick: 0, source })?;
+    let mut x_t = SparseVec::zeros(features.n());
+    let mut x_tp1 = SparseVec::zeros(features.n());
+    let inputs = prediction_inputs(scenario, |_| 0.0);
+    features
+        .encode(&obs_t.values, &inputs, &mut x_t)
+        .map_err(|source| RunError::Horde {
+            tick: 0,
+            at: line_of(0),
+            source,
+        })?;
+    let mut predictions = horde.predictions();
+    let mut events = scenario.events.iter().peekable();
+    let started = Instant::now();
+    let period = Duration::from_secs_f64(scenario.control_period);
+    let mut overruns = 0u64;
+    progress.start(ticks);
+    let update_every = 64u64;
+
+    for t in 0..ticks {
+        while let Some(e) = events.next_if(|e| e.tick == t) {
+            match &e.kind {
+                EventKind::NegateWeights => {
+                    tracing::info!("tick {t}: negating every demon's weights");
+                    horde.negate_weights();
+                }
+                EventKind::World(w) => {
+                    return Err(RunError::Other(format!(
+                        "tick {t}: the world event {w:?} needs the simulator, which is not built yet"
+                    )));
+                }
+            }
+        }
+        let (a_t, mu_t) = behaviour.choose(t, &obs_t, &mut rng);
+        let action_name = scenario.actions.name(a_t).unwrap_or("?");
+        log.write_row(
+            obs_t.time,
+            &obs_t.values,
+            Some((action_name, mu_t)),
+            if logged.is_empty() { &[] } else { &predictions },
+        )?;
+        let obs_tp1 = robot
+            .step(&Command::Discrete(a_t))
+            .map_err(|source| RunError::Robot { tick: t, source })?;
+        let inputs = prediction_inputs(scenario, |id| horde.prediction(id));
+        features
+            .encode(&obs_tp1.values, &inputs, &mut x_tp1)
+            .map_err(|source| RunError::Horde {
+                tick: t + 1,
+                at: line_of(t + 1),
+                source,
+            })?;
+        horde
+            .step(&Step {
+                x_t: &x_t,
+                x_tp1: &x_tp1,
+                obs_t: &obs_t.values,
+                obs_tp1: &obs_tp1.values,
+                a_t,
+                mu_t,
+            })
+            .map_err(|source| RunError::Horde {
+                tick: t + 1,
+                at: line_of(t + 1),
+                source,
+            })?;
+        let predictions_tp1 = horde.predictions();
+        for (s, ema) in series.iter_mut().zip(&mut td_error) {
+            let (z, gamma) =
+                cumulant_and_gamma(scenario, s.demon, &obs_tp1.values, &x_tp1, &predictions_tp1);
+            let v_t = predictions[s.demon];
+            let v_tp1 = predictions_tp1[s.demon];
+            s.push(v_t, z, gamma);
+            let delta = z + gamma * v_tp1 - v_t;
+            if delta.is_finite() {
+                ema.update(delta.abs());
+            }
+        }
+        predictions = predictions_tp1;
+        obs_t = obs_tp1;
+        std::mem::swap(&mut x_t, &mut x_tp1);
+
+        if options.realtime {
+            let deadline = period * (t as u32 + 1);
+            let elapsed = started.elapsed();
+            if elapsed < deadline {
+                std::thread::sleep(deadline - elapsed);
+            } else {
+                overruns += 1;
+            }
+        }
+        if (t + 1) % update_every == 0 || t + 1 == ticks {
+            let mut errors: Vec<f64> = td_error.iter().map(UnbiasedEma::value).collect();
+            errors.retain(|e| e.is_finite());
+            progress.update(&super::runner::ProgressStatus {
+                tick: t + 1,
+                ticks,
+                simulated_seconds: (t + 1) as f64 * scenario.control_period,
+                median_td_error: report::median(&mut errors),
+            });
+        }
+    }
+    log.write_row(
+        obs_t.time,
+        &obs_t.values,
+        None,
+        if logged.is_empty() { &[] } else { &predictions },
+    )?;
+    log.finish()?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    progress.finish();
+
+    let facts = report::RunFacts {
+        ticks,
+        wall_seconds,
+        overruns,
+        missed_cycles: robot.missed_cycles(),
+        log: log_path.clone(),
+        log_rows: ticks + 1,
+        robot: match &scenario.robot {
+            RobotSpec::Simulated { kind, .. } => kind.name().to_owned(),
+            RobotSpec::Replay(r) => format!("replay of {}", r.log.path.display()),
+        },
+        fast_demons: (0..horde.len())
+            .filter(|&k| horde.is_fast(DemonId(k)))
+            .count(),
+        diverged: horde
+            .diverged()
+            .into_iter()
+            .map(|id| (horde.name(id).to_owned(), horde.status(id)))
+            .collect(),
+    };
+    let summary = report::write_reports(scenario, &series, &facts, out)?;
+    Ok(RunOutcome {
+        summary,
+        out: out.clone(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{ActionSet, ChannelSpec, Legend, Observation, ScriptedRobot};
+    use crate::scenario::behaviour::BehaviourSpec;
+    use crate::scenario::{Overrides, parse_str};
+
+    /// A replay scenario over a small log, whose behaviour is then swapped for a random one, to
+    /// drive a scripted robot.
+    fn scenario(dir: &Path) -> Scenario {
+        let log = dir.join("tiny.csv");
+        let mut text = String::from("time,a,b,action,mu\n");
+        for t in 0..50 {
+            let a = (t % 7) as f64 / 7.0;
+            text += &format!("{},{a},{},go,1\n", t as f64 / 10.0, 1.0 - a);
+        }
+        std::fs::write(&log, text).unwrap();
+        let toml = r#"
+seed = 3
+[robot]
+kind = "replay"
+log = "tiny.csv"
+actions = ["go", "stop"]
+[features]
+groups = [{ inputs = ["a"], intervals = 4, tilings = 2 }, { inputs = ["b"], intervals = 4, tilings = 2 }]
+[[generate]]
+kind = "every_sensor"
+gammas = [0.0, 0.5]
+[[generate]]
+kind = "every_policy"
+gammas = [0.5]
+alpha_h = 0.01
+"#;
+        let mut s = parse_str(toml, "t.toml", dir, &Overrides::default()).unwrap();
+        s.behaviour = BehaviourSpec::Random {
+            actions: vec![0, 1],
+            persistence: 0.5,
+        };
+        s.robot = RobotSpec::Simulated {
+            kind: crate::scenario::SimulatedKind::Critterbot,
+            control_period: 0.1,
+        };
+        s
+    }
+
+    fn scripted(s: &Scenario) -> ScriptedRobot {
+        let legend = Legend::new(
+            "toy",
+            vec![
+                ChannelSpec::continuous("a", "", 0.0, 1.0),
+                ChannelSpec::continuous("b", "", 0.0, 1.0),
+            ],
+            0.1,
+        )
+        .unwrap();
+        let actions: ActionSet = s.actions.clone();
+        let obs = (0..=s.ticks)
+            .map(|t| {
+                let a = (t % 5) as f64 / 5.0;
+                Observation::new(t as f64 / 10.0, vec![a, 1.0 - a])
+            })
+            .collect();
+        ScriptedRobot::new(legend, actions, obs)
+    }
+
+    #[test]
+    fn a_random_behaviour_is_reproduced_by_its_seed() {
+        let dir = std::env::temp_dir().join(format!("horde-runner-unit-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let s = scenario(&dir);
+        let run = |name: &str, seed: u64| {
+            let mut s = s.clone();
+            s.seed = seed;
+            let mut robot = scripted(&s);
+            let options = RunOptions {
+                out: dir.join(name),
+                realtime: false,
+            };
+            run_with_robot(&s, &mut robot, &options, &mut NoProgress).unwrap();
+            let commands = robot.commands().to_vec();
+            (
+                std::fs::read(dir.join(name).join("log.csv")).unwrap(),
+                commands,
+            )
+        };
+        let (a, ca) = run("a", 1);
+        let (b, cb) = run("b", 1);
+        let (c, _) = run("c", 2);
+        assert_eq!(a, b);
+        assert_eq!(ca, cb);
+        assert_ne!(a, c, "another seed picks other actions");
+        assert_eq!(ca.len(), s.ticks as usize);
+        // Both actions are used, and the rows record μ of a persistent random choice.
+        let text = String::from_utf8(a).unwrap();
+        assert!(text.contains(",go,") && text.contains(",stop,"));
+        assert!(text.contains(",0.25,") || text.contains(",0.75,"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,311 @@
+//! The scenario file as written: serde structs that mirror the TOML one to one, with
+//! `deny_unknown_fields` everywhere and [`Spanned`] around every value that is checked after
+//! parsing, so that a semantic error (an unknown channel, γ = 1.5, a negative α) points at the
+//! offending value. Nothing here is validated: [`super::config`] turns a [`RawScenario`] into a
+//! [`Scenario`](super::Scenario).
+//!
+//! Enums are externally tagged (`cumulant = { channel = "Light3" }`) and never `untagged` or
+//! `flatten`ed: those buffer the input and lose both the spans and serde's "expected one of"
+//! messages.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::horde::LearnerKind;
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawScenario {
+    pub name: Option<Spanned<String>>,
+    pub description: Option<String>,
+    pub seed: Option<Spanned<i64>>,
+    pub length: Option<Spanned<RawLength>>,
+    pub control_period: Option<Spanned<f64>>,
+    pub robot: Spanned<RawRobot>,
+    pub behaviour: Option<Spanned<RawBehaviour>>,
+    pub features: Spanned<RawFeatures>,
+    #[serde(default)]
+    pub defaults: RawLearner,
+    #[serde(default)]
+    pub demons: Vec<Spanned<RawDemon>>,
+    #[serde(default)]
+    pub generate: Vec<Spanned<RawGenerator>>,
+    #[serde(default)]
+    pub record: RawRecord,
+    #[serde(default)]
+    pub events: Vec<Spanned<RawEvent>>,
+    #[serde(default)]
+    pub checks: RawChecks,
+}
+
+/// `length = { ticks = 3000 }` or `length = { seconds = 300.0 }`.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum RawLength {
+    Ticks(Spanned<i64>),
+    Seconds(Spanned<f64>),
+}
+
+/// `[robot]`: `kind` picks the robot; the other keys belong to one kind or another.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRobot {
+    pub kind: Spanned<String>,
+    /// Replay: the CSV log, relative to the scenario file.
+    pub log: Option<Spanned<String>>,
+    /// Replay: the name of the time column (default `time`).
+    pub time_column: Option<Spanned<String>>,
+    /// Replay: the action column (default `action`, when the log has one).
+    pub action_column: Option<Spanned<String>>,
+    /// Replay: the behaviour-probability column (default `mu`, when the log has one).
+    pub mu_column: Option<Spanned<String>>,
+    /// Replay: a JSON legend (a `robot.json` written by `horde run`, or a bare legend).
+    pub legend: Option<Spanned<String>>,
+    /// Replay: the channels, inline (a legend given in the scenario).
+    pub channels: Option<Vec<Spanned<RawChannel>>>,
+    /// Replay: the names of the discrete actions, in index order.
+    pub actions: Option<Vec<Spanned<String>>>,
+}
+
+/// One channel of an inline legend.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawChannel {
+    pub name: Spanned<String>,
+    #[serde(default)]
+    pub unit: String,
+    pub min: Spanned<f64>,
+    pub max: Spanned<f64>,
+    pub kind: Option<Spanned<crate::robot::ChannelKind>>,
+}
+
+/// `[behaviour]`: `kind` picks the policy; the other keys belong to one kind or another.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawBehaviour {
+    pub kind: Spanned<String>,
+    /// `constant`: the action.
+    pub action: Option<Spanned<String>>,
+    /// `random`: the probability of repeating the previous action.
+    pub persistence: Option<Spanned<f64>>,
+    /// `random`: the actions drawn from (default: all).
+    pub actions: Option<Vec<Spanned<String>>>,
+    /// `scripted`: the phases, played in order.
+    pub phases: Option<Vec<Spanned<RawPhase>>>,
+    /// `scripted`: start again after the last phase (default true).
+    pub repeat: Option<bool>,
+    /// `wall_follower`, `greedy`: the probability of a uniformly random action instead.
+    pub epsilon: Option<Spanned<f64>>,
+    /// `wall_follower`: the rule, over channel names given here.
+    pub wall_follower: Option<Spanned<RawWallFollower>>,
+    /// `greedy`: the control demon.
+    pub demon: Option<Spanned<String>>,
+}
+
+/// One phase of a scripted behaviour.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPhase {
+    pub action: Spanned<String>,
+    pub ticks: Spanned<i64>,
+}
+
+/// A wall follower written over channel names (thesis §5.3, generalised).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawWallFollower {
+    /// The channel that grows as an obstacle ahead comes near.
+    pub front: Spanned<String>,
+    /// The channel that grows as the followed wall comes near.
+    pub side: Spanned<String>,
+    /// Back off when `front` reads at least this.
+    pub front_blocked: Spanned<f64>,
+    /// Slide away when `side` reads at least this.
+    pub too_close: Spanned<f64>,
+    /// Slide towards the wall when `side` reads less than this.
+    pub too_far: Spanned<f64>,
+    pub forward: Spanned<String>,
+    pub back_off: Spanned<String>,
+    pub toward: Spanned<String>,
+    pub away: Spanned<String>,
+}
+
+/// `[features]`: a preset, or an explicit feature spec.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawFeatures {
+    pub preset: Option<Spanned<String>>,
+    pub groups: Option<Vec<Spanned<RawGroup>>>,
+    pub pass_through: Option<Vec<Spanned<RawPassThrough>>>,
+    pub bias: Option<bool>,
+    /// The range of every `prediction:NAME` input, by demon name.
+    pub prediction_ranges: Option<Vec<Spanned<RawPredictionRange>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGroup {
+    pub inputs: Vec<Spanned<String>>,
+    pub intervals: Spanned<i64>,
+    pub tilings: Spanned<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPassThrough {
+    pub channels: Vec<Spanned<String>>,
+    pub kind: crate::horde::features::PassThroughKind,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPredictionRange {
+    pub demon: Spanned<String>,
+    pub min: Spanned<f64>,
+    pub max: Spanned<f64>,
+}
+
+/// Learner settings: in `[defaults]`, in a demon, in a generator. Each key falls back to the
+/// next level: demon → `[defaults]` → built-in (TD(λ), α₀ = 0.1 per active feature, λ = 0.9).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLearner {
+    pub learner: Option<Spanned<LearnerKind>>,
+    pub alpha: Option<Spanned<f64>>,
+    pub alpha_h: Option<Spanned<f64>>,
+    pub lambda: Option<Spanned<f64>>,
+    /// Divide α and α_h by the number of active features ‖x‖₁ (default true, as the thesis).
+    pub normalise: Option<bool>,
+    pub lstd_epsilon: Option<Spanned<f64>>,
+    pub rupee: Option<bool>,
+    pub ude: Option<bool>,
+}
+
+/// One `[[demons]]` entry.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDemon {
+    pub name: Spanned<String>,
+    pub cumulant: Spanned<RawCumulant>,
+    /// Shorthand for `termination = { constant = γ }`.
+    pub gamma: Option<Spanned<f64>>,
+    pub termination: Option<Spanned<RawTermination>>,
+    pub policy: Option<Spanned<RawPolicy>>,
+    pub learner: Option<Spanned<LearnerKind>>,
+    pub alpha: Option<Spanned<f64>>,
+    pub alpha_h: Option<Spanned<f64>>,
+    pub lambda: Option<Spanned<f64>>,
+    pub normalise: Option<bool>,
+    pub lstd_epsilon: Option<Spanned<f64>>,
+    pub rupee: Option<bool>,
+    pub ude: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum RawCumulant {
+    Channel(Spanned<String>),
+    Feature(Spanned<i64>),
+    Constant(Spanned<f64>),
+    Expression(Spanned<String>),
+    Outcome(Box<Spanned<RawCumulant>>),
+    Prediction(Spanned<String>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum RawTermination {
+    Constant(Spanned<f64>),
+    /// γ = `during` (default 0) while `when` holds, else `otherwise`.
+    Event {
+        when: Spanned<String>,
+        #[serde(default)]
+        during: Option<Spanned<f64>>,
+        otherwise: Spanned<f64>,
+    },
+    /// An event termination whose `during` is above 0 (thesis §6.1: 0.3 while turning).
+    Soft {
+        when: Spanned<String>,
+        during: Spanned<f64>,
+        otherwise: Spanned<f64>,
+    },
+    Function(Spanned<String>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum RawPolicy {
+    Behaviour,
+    Constant(Spanned<String>),
+    Gibbs {
+        seed: Option<i64>,
+        parameters: Spanned<i64>,
+    },
+    Greedy(Spanned<String>),
+}
+
+/// One `[[generate]]` entry.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGenerator {
+    /// `every_sensor`, `random_features` or `every_policy`.
+    pub kind: Spanned<String>,
+    pub gammas: Spanned<Vec<Spanned<f64>>>,
+    /// `every_sensor`, `every_policy`: the channels (default: every channel).
+    pub channels: Option<Vec<Spanned<String>>>,
+    /// `random_features`: how many features.
+    pub count: Option<Spanned<i64>>,
+    /// `random_features`: the seed of the draw (default: the scenario's).
+    pub seed: Option<i64>,
+    /// `random_features`: whether the bias feature may be drawn (default false).
+    pub include_bias: Option<bool>,
+    /// `every_policy`: the constant-action target policies (default: every action).
+    pub policies: Option<Vec<Spanned<String>>>,
+    pub learner: Option<Spanned<LearnerKind>>,
+    pub alpha: Option<Spanned<f64>>,
+    pub alpha_h: Option<Spanned<f64>>,
+    pub lambda: Option<Spanned<f64>>,
+    pub normalise: Option<bool>,
+    pub lstd_epsilon: Option<Spanned<f64>>,
+    pub rupee: Option<bool>,
+    pub ude: Option<bool>,
+}
+
+/// `[record]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRecord {
+    /// Write every demon's prediction into the log (`pred:NAME` columns; default true).
+    pub predictions: Option<bool>,
+    /// Flush the log every this many rows (default 1: every row).
+    pub flush_every: Option<Spanned<i64>>,
+    /// Evaluation checkpoints, evenly spaced over the run (default 10).
+    pub checkpoints: Option<Spanned<i64>>,
+    /// Evaluate at most this many demons, evenly spaced by declaration order (default 256).
+    pub evaluate_at_most: Option<Spanned<i64>>,
+    /// Write PNG plots into the output directory (default true).
+    pub plots: Option<bool>,
+}
+
+/// One `[[events]]` entry.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawEvent {
+    pub tick: Option<Spanned<i64>>,
+    pub seconds: Option<Spanned<f64>>,
+    /// `negate_weights`, `lamp_off`, `lamp_on`, `add_load`, `remove_load`, `change_floor`.
+    pub event: Spanned<String>,
+    /// `change_floor`: the new floor.
+    pub floor: Option<Spanned<String>>,
+}
+
+/// `[checks]`, judged at the end of the run (the last checkpoint).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawChecks {
+    pub median_nmse_at_most: Option<Spanned<f64>>,
+    pub mean_nmse_at_most: Option<Spanned<f64>>,
+    pub diverged_at_most: Option<Spanned<i64>>,
+    pub ticks_per_second_at_least: Option<Spanned<f64>>,
+}
