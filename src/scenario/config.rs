@@ -317,6 +317,15 @@ macro_rules! layer {
     };
 }
 
+/// A demon's learner with every key resolved; `kind_span` is where the kind was named.
+struct ResolvedLearner {
+    kind: LearnerKind,
+    params: LearnerParams,
+    rupee: bool,
+    ude: bool,
+    kind_span: Option<Range<usize>>,
+}
+
 /// The built-in learner: TD(λ), α₀ = 0.1 per active feature, λ = 0.9 (the nexting settings).
 const DEFAULT_ALPHA: f64 = 0.1;
 const DEFAULT_LAMBDA: f64 = 0.9;
@@ -683,7 +692,7 @@ impl<'a> Validator<'a> {
         }
         if let Some(p) = control_period {
             let v = *p.get_ref();
-            if !((v - period).abs() <= 1e-6 * period.max(v.abs())) {
+            if v.is_nan() || (v - period).abs() > 1e-6 * period.max(v.abs()) {
                 return Err(self.err(
                     p.span(),
                     format!(
@@ -1294,7 +1303,7 @@ impl<'a> Validator<'a> {
         &self,
         item: &LearnerLayer<'_>,
         defaults: &LearnerLayer<'_>,
-    ) -> Result2<(LearnerKind, LearnerParams, bool, bool, Option<Range<usize>>)> {
+    ) -> Result2<ResolvedLearner> {
         let kind_span = item.learner.or(defaults.learner).map(Spanned::span);
         let kind = item
             .learner
@@ -1361,13 +1370,13 @@ impl<'a> Validator<'a> {
             }
             params.lstd_epsilon = v;
         }
-        Ok((
+        Ok(ResolvedLearner {
             kind,
             params,
-            item.rupee.or(defaults.rupee).unwrap_or(false),
-            item.ude.or(defaults.ude).unwrap_or(false),
+            rupee: item.rupee.or(defaults.rupee).unwrap_or(false),
+            ude: item.ude.or(defaults.ude).unwrap_or(false),
             kind_span,
-        ))
+        })
     }
 
     fn gamma(&self, key: &str, v: &Spanned<f64>) -> Result2<f64> {
@@ -1512,7 +1521,13 @@ impl<'a> Validator<'a> {
                 format!("a demon called `{name}` is already declared: names are unique"),
             ));
         }
-        let (kind, params, rupee, ude, kind_span) = self.learner(&layer!(d), defaults)?;
+        let ResolvedLearner {
+            kind,
+            params,
+            rupee,
+            ude,
+            kind_span,
+        } = self.learner(&layer!(d), defaults)?;
         let cumulant = self.cumulant(&d.cumulant, ctx, earlier)?;
         let termination = match (&d.gamma, &d.termination) {
             (Some(g), None) => Termination::Constant(self.gamma("gamma", g)?),
@@ -1700,14 +1715,14 @@ impl<'a> Validator<'a> {
         if gammas.is_empty() {
             return Err(self.err(g.gammas.span(), "`gammas` needs at least one γ"));
         }
-        let mut learner_layer = layer!(g);
-        if kind_name == "every_policy"
-            && learner_layer.learner.is_none()
-            && defaults.learner.is_none()
-        {
-            learner_layer.learner = None;
-        }
-        let (mut kind, params, rupee, ude, kind_span) = self.learner(&learner_layer, defaults)?;
+        let learner_layer = layer!(g);
+        let ResolvedLearner {
+            mut kind,
+            params,
+            rupee,
+            ude,
+            kind_span,
+        } = self.learner(&learner_layer, defaults)?;
         if kind_name == "every_policy"
             && g.learner.is_none()
             && matches!(kind, LearnerKind::Td | LearnerKind::TrueOnlineTd)

@@ -620,7 +620,10 @@ fn parse_number(field: &str) -> Option<f64> {
 mod tests {
     use super::*;
 
-    fn write(rows: &[(f64, Vec<f64>, Option<(&str, f64)>, Vec<f64>)]) -> Vec<u8> {
+    /// A row: time, readings, action and μ, predictions.
+    type Row<'a> = (f64, Vec<f64>, Option<(&'a str, f64)>, Vec<f64>);
+
+    fn write(rows: &[Row<'_>]) -> Vec<u8> {
         let mut w = LogWriter::new(Vec::new(), "mem.csv".into(), &["A", "B"], &["d1"], 1).unwrap();
         for (t, v, a, p) in rows {
             w.write_row(*t, v, *a, p).unwrap();

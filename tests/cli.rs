@@ -1,0 +1,549 @@
+//! The `horde` binary, run as a user runs it: exit codes (0 ok, 1 a declared check failed,
+//! 2 bad input), `file:line:col` messages for broken scenarios with nothing written, and the
+//! files a run leaves behind.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn horde(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_horde"))
+        .args(args)
+        .current_dir(root())
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("the horde binary runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("an exit code")
+}
+
+/// One run of the replay demo, shared by the tests of this file.
+fn demo_run() -> &'static Path {
+    static RUN: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    let (_, out) = RUN.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("demo");
+        let o = horde(&[
+            "run",
+            "scenarios/replay-demo.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+        (dir, out)
+    });
+    out
+}
+
+/// Each file of `scenarios/broken/`, the key its message must name, and what it must say.
+const BROKEN: [(&str, &str, &str); 6] = [
+    ("unknown-key.toml", "gama", "expected one of"),
+    ("gamma-out-of-range.toml", "gamma", "[0, 1]"),
+    ("unknown-channel.toml", "Light7", "channels are"),
+    ("negative-alpha.toml", "alpha", "> 0"),
+    ("missing-log.toml", "no-such-log.csv", "No such file"),
+    ("malformed.toml", "table", "expected `]`"),
+];
+
+#[test]
+fn broken_scenarios_exit_2_with_file_line_col_and_write_nothing() {
+    let mut files: Vec<String> = std::fs::read_dir(root().join("scenarios/broken"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|f| f.ends_with(".toml"))
+        .collect();
+    files.sort();
+    let mut listed: Vec<String> = BROKEN.iter().map(|b| b.0.to_owned()).collect();
+    listed.sort();
+    assert_eq!(files, listed, "every broken scenario is tested");
+
+    let tmp = tempfile::tempdir().unwrap();
+    for (file, key, allowed) in BROKEN {
+        let path = format!("scenarios/broken/{file}");
+        for command in ["check", "run"] {
+            let out = tmp.path().join(format!("{command}-{file}"));
+            let mut args = vec![command, path.as_str()];
+            let out_arg = out.to_str().unwrap().to_owned();
+            if command == "run" {
+                args.extend(["--out", out_arg.as_str()]);
+            }
+            let o = horde(&args);
+            let err = stderr(&o);
+            assert_eq!(code(&o), 2, "{command} {file}: {err}");
+            let prefix = format!("horde: {path}:");
+            let rest = err
+                .lines()
+                .find_map(|l| l.strip_prefix(&prefix))
+                .unwrap_or_else(|| panic!("{file}: no `{prefix}LINE:COL:` in {err}"));
+            let mut parts = rest.splitn(3, ':');
+            let line: usize = parts.next().unwrap().parse().expect("a line number");
+            let col: usize = parts.next().unwrap().parse().expect("a column number");
+            assert!(line > 1 && col >= 1, "{file}: {rest}");
+            assert!(
+                rest.contains(key),
+                "{file}: the message names `{key}`: {rest}"
+            );
+            assert!(
+                rest.contains(allowed),
+                "{file}: the message says `{allowed}`: {rest}"
+            );
+            assert!(
+                !out.exists(),
+                "{file}: nothing is written for a broken scenario"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_positions_point_at_the_offending_values() {
+    let o = horde(&["check", "scenarios/broken/gamma-out-of-range.toml"]);
+    let err = stderr(&o);
+    let text =
+        std::fs::read_to_string(root().join("scenarios/broken/gamma-out-of-range.toml")).unwrap();
+    let (line, col) = text
+        .lines()
+        .enumerate()
+        .find_map(|(i, l)| l.find("1.5").map(|c| (i + 1, c + 1)))
+        .unwrap();
+    assert!(
+        err.contains(&format!(":{line}:{col}: `gamma` = 1.5")),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_describes_a_valid_scenario() {
+    let o = horde(&["check", "scenarios/replay-demo.toml"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("scenario `replay-demo` is valid: 28 demons (24 generated)"),
+        "{out}"
+    );
+    assert!(out.contains("6000 ticks of 0.1 s"), "{out}");
+}
+
+#[test]
+fn a_replay_run_writes_its_log_summary_and_metrics() {
+    let out = demo_run();
+    for file in [
+        "log.csv",
+        "summary.json",
+        "metrics.csv",
+        "demons.csv",
+        "scenario.toml",
+        "robot.json",
+    ] {
+        assert!(out.join(file).is_file(), "{file} is written");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "scenario",
+        "seed",
+        "ticks",
+        "wall_seconds",
+        "ticks_per_second",
+        "demons",
+        "diverged",
+        "checkpoints",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json has `{key}`");
+    }
+    assert_eq!(summary["scenario"], "replay-demo");
+    assert_eq!(summary["seed"], 7);
+    assert_eq!(summary["ticks"], 6000);
+    assert_eq!(summary["demons"], 28);
+    assert_eq!(summary["diverged"], 0);
+    assert_eq!(summary["passed"], true);
+    let checkpoints = summary["checkpoints"].as_array().unwrap();
+    assert_eq!(checkpoints.len(), 10);
+    assert!(
+        checkpoints[0].get("median_nmse").is_some() && checkpoints[0].get("mean_nmse").is_some()
+    );
+
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("time,Light0,Light1,"), "{header}");
+    assert!(
+        header.contains(",action,mu,pred:light-before-bump,"),
+        "{header}"
+    );
+    assert!(header.contains(",pred:Light0@0.0,"), "{header}");
+    assert_eq!(
+        log.lines().count(),
+        1 + 6001,
+        "a header, 6000 ticks and the final observation"
+    );
+    assert!(
+        log.lines().last().unwrap().contains(",,,"),
+        "the final row has no action"
+    );
+
+    let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(
+        metrics.starts_with("tick,seconds,median_nmse,mean_nmse,"),
+        "{metrics}"
+    );
+    assert_eq!(metrics.lines().count(), 11);
+}
+
+/// The replay demo's demons learn: the median demon explains a large share of the variance of
+/// its returns by the end, and far more than at the first checkpoint.
+///
+/// Measured (seed 7, 6000 ticks): the last window's median NMSE is 0.13 (the first window's
+/// 0.67). The thesis's nexting demons reached a median NMSE of 0.2 at the end of their run
+/// (80 % of the variance explained, §5.4); the toy corridor is simpler than the pen, so we hold
+/// the demo to that figure, 0.2, and to at least a halving from the first checkpoint. A demo that
+/// stopped learning (e.g. features that no longer see the sensors) fails both.
+#[test]
+fn learning_on_the_replay_demo_explains_most_of_the_variance() {
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(demo_run().join("summary.json")).unwrap()).unwrap();
+    let checkpoints = summary["checkpoints"].as_array().unwrap();
+    let median = |k: usize| checkpoints[k]["median_nmse"].as_f64().unwrap();
+    let (first, last) = (median(0), median(checkpoints.len() - 1));
+    println!("median NMSE: first window {first:.3}, last window {last:.3}");
+    assert!(
+        last <= 0.2,
+        "the median demon explains ≥ 80 % of the variance: NMSE {last}"
+    );
+    assert!(
+        first >= 2.0 * last,
+        "learning halves the median NMSE: {first} → {last}"
+    );
+    let cumulative = checkpoints.last().unwrap()["median_nmse_cumulative"]
+        .as_f64()
+        .unwrap();
+    assert!(cumulative < 0.5, "over the whole run: {cumulative}");
+}
+
+#[test]
+fn replaying_a_runs_log_reproduces_its_predictions_bit_for_bit() {
+    let run = demo_run();
+    let tmp = tempfile::tempdir().unwrap();
+    let again = tmp.path().join("again");
+    let o = horde(&[
+        "replay",
+        run.join("log.csv").to_str().unwrap(),
+        "--scenario",
+        "scenarios/replay-demo.toml",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let a = std::fs::read(run.join("log.csv")).unwrap();
+    let b = std::fs::read(again.join("log.csv")).unwrap();
+    assert!(
+        a == b,
+        "the replay's log (readings, actions, μ and every prediction) is the run's"
+    );
+}
+
+#[test]
+fn eval_of_a_run_directory_gives_the_runs_numbers() {
+    let run = demo_run();
+    let o = horde(&["eval", run.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("summary.json")).unwrap()).unwrap();
+    let last = summary["checkpoints"].as_array().unwrap().last().unwrap()["median_nmse"]
+        .as_f64()
+        .unwrap();
+    assert!(out.contains(&format!("{last:.4}")), "{out}");
+    assert!(out.contains("check median_nmse_at_most"), "{out}");
+}
+
+#[test]
+fn a_killed_run_is_readable_up_to_its_last_full_row_and_the_cut_is_reported() {
+    let run = demo_run();
+    let tmp = tempfile::tempdir().unwrap();
+    let killed = tmp.path().join("killed");
+    std::fs::create_dir(&killed).unwrap();
+    for f in ["scenario.toml", "robot.json"] {
+        std::fs::copy(run.join(f), killed.join(f)).unwrap();
+    }
+    // Keep the header and 3000 full rows, then half of the next line.
+    let log = std::fs::read_to_string(run.join("log.csv")).unwrap();
+    let lines: Vec<&str> = log.lines().collect();
+    let mut cut: String = lines[..3001].iter().map(|l| format!("{l}\n")).collect();
+    cut.push_str(&lines[3001][..lines[3001].len() / 2]);
+    std::fs::write(killed.join("log.csv"), &cut).unwrap();
+
+    let o = horde(&["eval", killed.to_str().unwrap()]);
+    assert!(matches!(code(&o), 0 | 1), "{}", stderr(&o));
+    let (out, err) = (stdout(&o), stderr(&o));
+    assert!(
+        err.contains("log.csv:3002: the last line is cut short"),
+        "{err}"
+    );
+    assert!(
+        out.contains("line 3002 is cut short: evaluated the 2999 ticks"),
+        "{out}"
+    );
+
+    // A replay of the cut log learns from the full rows, and reports the cut too.
+    let again = tmp.path().join("again");
+    let o = horde(&[
+        "replay",
+        killed.join("log.csv").to_str().unwrap(),
+        "--scenario",
+        "scenarios/replay-demo.toml",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(matches!(code(&o), 0 | 1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("3002: the last line is cut short"),
+        "{}",
+        stderr(&o)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(again.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["ticks"], 2999);
+    // Its rows are the original run's rows, predictions included, up to the cut.
+    let replayed = std::fs::read_to_string(again.join("log.csv")).unwrap();
+    let replayed: Vec<&str> = replayed.lines().collect();
+    assert_eq!(replayed[..3000], lines[..3000]);
+}
+
+/// A replay scenario over the demo log: `top` holds the top-level keys, `body` the tables.
+fn write_scenario(dir: &Path, name: &str, top: &str, body: &str) -> PathBuf {
+    let log = root().join("scenarios/data/replay-demo.csv");
+    let text = format!(
+        "{top}\n[robot]\nkind = \"replay\"\nlog = {:?}\n\n{body}",
+        log.to_str().unwrap()
+    );
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_failed_check_gives_exit_code_1_and_still_writes_the_reports() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = write_scenario(
+        tmp.path(),
+        "strict.toml",
+        "length = { ticks = 500 }",
+        r#"
+[features]
+groups = [{ inputs = ["Light0"], intervals = 8, tilings = 4 }]
+[[generate]]
+kind = "every_sensor"
+gammas = [0.9]
+[checks]
+median_nmse_at_most = 0.0001
+"#,
+    );
+    let out = tmp.path().join("out");
+    let o = horde(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 1, "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stdout(&o).contains("check median_nmse_at_most"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(stdout(&o).contains("FAILED"), "{}", stdout(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["passed"], false);
+    assert_eq!(summary["ticks"], 500);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_log_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Seed-dependent demons: random features, and a random Gibbs target policy.
+    let path = tmp.path().join("seeded.toml");
+    let log = root().join("scenarios/data/replay-demo.csv");
+    std::fs::write(
+        &path,
+        format!(
+            r#"seed = 11
+length = {{ ticks = 800 }}
+[robot]
+kind = "replay"
+log = {log:?}
+[features]
+groups = [{{ inputs = ["Light0"], intervals = 8, tilings = 4 }}, {{ inputs = ["IRDistance0", "MotorSpeed0"], intervals = 4, tilings = 4 }}]
+[[generate]]
+kind = "random_features"
+count = 12
+gammas = [0.0, 0.9]
+[[demons]]
+name = "gibbs-light"
+cumulant = {{ channel = "Light0" }}
+gamma = 0.8
+policy = {{ gibbs = {{ parameters = 20 }} }}
+learner = "gtd"
+alpha_h = 0.01
+"#
+        ),
+    )
+    .unwrap();
+    let run = |name: &str, seed: &str| {
+        let out = tmp.path().join(name);
+        let o = horde(&[
+            "run",
+            path.to_str().unwrap(),
+            "--seed",
+            seed,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        std::fs::read(out.join("log.csv")).unwrap()
+    };
+    let a = run("a", "11");
+    let b = run("b", "11");
+    let c = run("c", "12");
+    assert!(a == b, "same scenario, same seed: the same bytes");
+    assert!(
+        a != c,
+        "another seed draws other features and another policy"
+    );
+    let header = |log: &[u8]| {
+        String::from_utf8_lossy(log)
+            .lines()
+            .next()
+            .unwrap()
+            .to_owned()
+    };
+    assert_ne!(
+        header(&a),
+        header(&c),
+        "other random features, other demon names"
+    );
+}
+
+#[test]
+fn a_simulated_robot_is_refused_until_the_simulator_exists() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("nexting.toml");
+    std::fs::write(
+        &path,
+        r#"length = { ticks = 100 }
+[robot]
+kind = "critterbot"
+[behaviour]
+kind = "random"
+persistence = 0.5
+[features]
+preset = "critterbot-nexting"
+[[generate]]
+kind = "every_sensor"
+gammas = [0.0, 0.8, 0.95, 0.9875]
+"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = horde(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2);
+    let err = stderr(&o);
+    assert!(
+        err.contains("nexting.toml:3:8: robot kind `critterbot`"),
+        "{err}"
+    );
+    assert!(
+        err.contains("the simulator, which is not built yet"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn an_output_directory_with_files_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("keep.txt"), "mine").unwrap();
+    let o = horde(&[
+        "run",
+        "scenarios/replay-demo.toml",
+        "--ticks",
+        "10",
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("already exists and is not empty"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn list_shows_robots_channels_presets_and_learners() {
+    let o = horde(&["list"]);
+    assert_eq!(code(&o), 0);
+    let out = stdout(&o);
+    for want in [
+        "robots:",
+        "critterbot",
+        "replay",
+        "feature presets:",
+        "critterbot-nexting",
+        "learners:",
+        "gtd",
+    ] {
+        assert!(out.contains(want), "`{want}` in {out}");
+    }
+    let o = horde(&["list", "critterbot"]);
+    assert_eq!(code(&o), 0);
+    let out = stdout(&o);
+    assert!(out.contains("Light3"), "{out}");
+    assert!(out.contains("MotorCurrent0"), "{out}");
+    assert!(out.contains("mA"), "{out}");
+    assert!(out.contains("forward"), "{out}");
+    let o = horde(&["list", "presets"]);
+    assert!(
+        stdout(&o).contains("critterbot-nexting   n = 6065, active = 457"),
+        "{}",
+        stdout(&o)
+    );
+    let o = horde(&["list", "nonsense"]);
+    assert_eq!(code(&o), 2);
+}
+
+#[test]
+fn the_committed_demo_log_is_what_demo_log_writes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("demo.csv");
+    let o = horde(&["demo-log", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let made = std::fs::read(&out).unwrap();
+    let committed = std::fs::read(root().join("scenarios/data/replay-demo.csv")).unwrap();
+    assert!(
+        made == committed,
+        "scenarios/data/replay-demo.csv is reproducible"
+    );
+    assert!(committed.len() < 1 << 20, "and small");
+}
