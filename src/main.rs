@@ -88,7 +88,7 @@ impl Bar {
         let bar = ProgressBar::new(0);
         bar.set_style(
             ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} ticks, {per_sec} {msg}",
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} ticks {msg}",
             )
             .expect("a valid template")
             .progress_chars("=> "),
@@ -107,8 +107,9 @@ impl Progress for Bar {
         let error = status
             .median_td_error
             .map_or("-".to_owned(), |e| format!("{e:.4}"));
+        let rate = status.tick as f64 / status.wall_seconds.max(1e-9);
         self.0.set_message(format!(
-            "sim {:.1} s, median |δ| {error}",
+            "{rate:.0}/s, sim {:.1} s, median |δ| {error}",
             status.simulated_seconds
         ));
     }

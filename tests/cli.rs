@@ -547,3 +547,27 @@ fn the_committed_demo_log_is_what_demo_log_writes() {
     );
     assert!(committed.len() < 1 << 20, "and small");
 }
+
+#[test]
+fn realtime_paces_the_ticks_to_the_control_period() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rt");
+    let started = std::time::Instant::now();
+    let o = horde(&[
+        "run",
+        "scenarios/replay-demo.toml",
+        "--ticks",
+        "5",
+        "--realtime",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let took = started.elapsed().as_secs_f64();
+    assert!(matches!(code(&o), 0 | 1), "{}", stderr(&o));
+    assert!(took >= 0.5, "5 ticks of 0.1 s take at least 0.5 s: {took}");
+    assert!(stdout(&o).contains("overruns: "), "{}", stdout(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["ticks"], 5);
+    assert!(summary["overruns"].as_u64().unwrap() <= 5);
+}

@@ -50,6 +50,8 @@ pub struct ProgressStatus {
     pub tick: u64,
     pub ticks: u64,
     pub simulated_seconds: f64,
+    /// Seconds of wall-clock time since the loop started.
+    pub wall_seconds: f64,
     /// The median, over the evaluated demons, of a moving average of `|Z' + γ'V' − V|` (a TD
     /// error of the recorded predictions: the returns themselves are only known at the end).
     pub median_td_error: Option<f64>,
@@ -310,10 +312,11 @@ pub fn run_with_robot(
         if (t + 1) % update_every == 0 || t + 1 == ticks {
             let mut errors: Vec<f64> = td_error.iter().map(UnbiasedEma::value).collect();
             errors.retain(|e| e.is_finite());
-            progress.update(&super::runner::ProgressStatus {
+            progress.update(&ProgressStatus {
                 tick: t + 1,
                 ticks,
                 simulated_seconds: (t + 1) as f64 * scenario.control_period,
+                wall_seconds: started.elapsed().as_secs_f64(),
                 median_td_error: report::median(&mut errors),
             });
         }
