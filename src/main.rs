@@ -65,7 +65,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Run(args) => run_scenario(&args, quiet),
         Command::Check { scenario } => check(&scenario),
         Command::Replay(args) => replay(&args, quiet),
-        Command::Eval { run_dir } => eval(&run_dir),
+        Command::Eval { run_dir } => eval(&run_dir, quiet),
         Command::List { what } => list(what.as_deref()),
         Command::Bench(args) => bench(&args),
         Command::DemoLog { out, ticks, seed } => {
@@ -188,16 +188,16 @@ fn execute(s: &Scenario, out: PathBuf, realtime: bool, quiet: bool) -> Result<Ex
         }
         println!("wrote {}", outcome.out.display());
     }
-    report_checks(&summary.checks)
+    report_checks(&summary.checks, quiet)
 }
 
 fn show(v: Option<f64>) -> String {
     v.map_or("undefined".to_owned(), |v| format!("{v:.4}"))
 }
 
-/// Prints each declared check; exit code 1 when one failed.
-fn report_checks(checks: &[scenario::report::CheckResult]) -> Result<ExitCode> {
-    for c in checks {
+/// Prints each declared check (unless `quiet`); exit code 1 when one failed.
+fn report_checks(checks: &[scenario::report::CheckResult], quiet: bool) -> Result<ExitCode> {
+    for c in checks.iter().filter(|_| !quiet) {
         let verdict = if c.passed { "passed" } else { "FAILED" };
         let value = c
             .value
@@ -212,7 +212,7 @@ fn report_checks(checks: &[scenario::report::CheckResult]) -> Result<ExitCode> {
     }
 }
 
-fn eval(run_dir: &Path) -> Result<ExitCode> {
+fn eval(run_dir: &Path, quiet: bool) -> Result<ExitCode> {
     let e = scenario::report::evaluate_run_dir(run_dir)?;
     if let Some(line) = e.truncated_line {
         println!(
@@ -240,7 +240,7 @@ fn eval(run_dir: &Path) -> Result<ExitCode> {
             c.defined
         );
     }
-    report_checks(&e.checks)
+    report_checks(&e.checks, quiet)
 }
 
 fn list(what: Option<&str>) -> Result<ExitCode> {

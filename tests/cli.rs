@@ -148,6 +148,8 @@ fn a_replay_run_writes_its_log_summary_and_metrics() {
         "demons.csv",
         "scenario.toml",
         "robot.json",
+        "nmse.png",
+        "predictions.png",
     ] {
         assert!(out.join(file).is_file(), "{file} is written");
     }
@@ -195,6 +197,11 @@ fn a_replay_run_writes_its_log_summary_and_metrics() {
         log.lines().last().unwrap().contains(",,,"),
         "the final row has no action"
     );
+
+    for png in ["nmse.png", "predictions.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{png} is a PNG");
+    }
 
     let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     assert!(

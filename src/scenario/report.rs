@@ -180,14 +180,32 @@ pub fn checkpoint_ticks(ticks: u64, n: usize) -> Vec<u64> {
     out
 }
 
-/// Evaluates the recorded series (see the [module documentation](self)).
+/// Evaluates the recorded series (see the [module documentation](self)) at the scenario's
+/// checkpoints.
 pub fn evaluate(
     scenario: &Scenario,
     series: &[Series],
     ticks: u64,
     control_period: f64,
 ) -> Evaluation {
-    let at = checkpoint_ticks(ticks, scenario.record.checkpoints);
+    evaluate_with(
+        scenario,
+        series,
+        ticks,
+        control_period,
+        scenario.record.checkpoints,
+    )
+}
+
+/// [`evaluate`] with `checkpoints` windows.
+pub fn evaluate_with(
+    scenario: &Scenario,
+    series: &[Series],
+    ticks: u64,
+    control_period: f64,
+    checkpoints: usize,
+) -> Evaluation {
+    let at = checkpoint_ticks(ticks, checkpoints);
     let mut demons = Vec::with_capacity(series.len());
     for s in series {
         let g = eval::returns(&s.z, &s.gamma);
@@ -254,6 +272,23 @@ pub fn evaluate(
         checkpoints,
         demons: demons.into_iter().map(|d| d.0).collect(),
     }
+}
+
+/// About `n` round tick values (1, 2 or 5 times a power of ten apart) within `[lo, hi]`.
+pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Vec::new();
+    }
+    let raw = (hi - lo) / n.max(1) as f64;
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * magnitude);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
 }
 
 /// Judges the declared checks on the last checkpoint.
@@ -531,5 +566,14 @@ mod tests {
         assert_eq!(median(&mut vec![]), None);
         assert_eq!(checkpoint_ticks(100, 4), [25, 50, 75, 100]);
         assert_eq!(checkpoint_ticks(3, 10), [1, 2, 3]);
+        assert_eq!(
+            nice_ticks(0.0, 1.0, 5),
+            [0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0]
+        );
+        assert_eq!(
+            nice_ticks(0.0, 600.0, 8),
+            [0.0, 100.0, 200.0, 300.0, 400.0, 500.0, 600.0]
+        );
+        assert!(nice_ticks(1.0, 1.0, 5).is_empty());
     }
 }
