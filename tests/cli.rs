@@ -444,6 +444,22 @@ alpha_h = 0.01
         header(&c),
         "other random features, other demon names"
     );
+
+    // A replay of the seed-12 run's log takes that run's seed from its run.json.
+    let again = tmp.path().join("c-again");
+    let o = horde(&[
+        "replay",
+        tmp.path().join("c/log.csv").to_str().unwrap(),
+        "--scenario",
+        path.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(std::fs::read(again.join("log.csv")).unwrap() == c);
+    // And the offline evaluation of that run directory finds its demons.
+    let o = horde(&["eval", tmp.path().join("c").to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
 }
 
 #[test]

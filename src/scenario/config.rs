@@ -352,7 +352,15 @@ impl<'a> Validator<'a> {
                 "`name` must be non-empty and contain no `/` or `\\` (it names the run)",
             ));
         }
-        let seed = match (self.overrides.seed, &raw.seed) {
+        // A replay of a run's log runs with that run's seed (its `run.json`), unless told.
+        let run_seed = self
+            .overrides
+            .replay_log
+            .as_ref()
+            .and_then(|log| std::fs::read(log.parent()?.join("run.json")).ok())
+            .and_then(|bytes| serde_json::from_slice::<super::runner::RunFile>(&bytes).ok())
+            .map(|r| r.seed);
+        let seed = match (self.overrides.seed.or(run_seed), &raw.seed) {
             (Some(s), _) => s,
             (None, Some(s)) => u64::try_from(*s.get_ref()).map_err(|_| {
                 self.err(

@@ -28,8 +28,9 @@ pub use config::{
 };
 pub use error::{RunError, ScenarioError};
 pub use robots::{
-    LegendSource, Replay, ReplayRobot, RobotSpec, SIMULATOR_AVAILABLE, SimulatedKind, build_robot,
+    LegendSource, Replay, ReplayRobot, RobotSpec, SIMULATOR_AVAILABLE, ScenarioRobot,
+    SimulatedKind, build_robot,
 };
 pub use runner::{
-    NoProgress, Progress, ProgressStatus, RunOptions, RunOutcome, run, run_with_robot,
+    NoProgress, Progress, ProgressStatus, RunFile, RunOptions, RunOutcome, run, run_with_robot,
 };

@@ -475,11 +475,6 @@ pub struct RunEvaluation {
 /// prediction as the run made it.
 pub fn evaluate_run_dir(run_dir: &Path) -> Result<RunEvaluation, RunError> {
     let log_path = run_dir.join("log.csv");
-    let overrides = Overrides {
-        replay_log: Some(log_path.clone()),
-        ..Overrides::default()
-    };
-    let scenario = super::config::parse(&run_dir.join("scenario.toml"), &overrides)?;
     let log = LogData::read(
         &log_path,
         &ReadOptions {
@@ -487,6 +482,17 @@ pub fn evaluate_run_dir(run_dir: &Path) -> Result<RunEvaluation, RunError> {
             ..ReadOptions::default()
         },
     )?;
+    // The run's length is its log's, and its seed the one it ran with (a `--ticks` or `--seed`
+    // given to the run is not in its scenario).
+    let run_file: Option<super::runner::RunFile> = std::fs::read(run_dir.join("run.json"))
+        .ok()
+        .and_then(|bytes| serde_json::from_slice(&bytes).ok());
+    let overrides = Overrides {
+        replay_log: Some(log_path.clone()),
+        ticks: Some(log.len().saturating_sub(1).max(1) as u64),
+        seed: run_file.map(|r| r.seed),
+    };
+    let scenario = super::config::parse(&run_dir.join("scenario.toml"), &overrides)?;
     let replay = scenario.replay().expect("evaluated as a replay");
     let columns: Vec<usize> = scenario
         .demons

@@ -4,8 +4,23 @@
 
 use std::sync::Arc;
 
+use super::config::WorldEvent;
 use super::log::LogData;
-use crate::robot::{ActionSet, Command, Legend, Observation, Robot, RobotError};
+use crate::robot::{ActionSet, Command, Legend, Observation, Robot, RobotError, ScriptedRobot};
+
+/// A robot as a scenario drives it: a [`Robot`], plus the scripted changes of its world
+/// (`[[events]]` such as `lamp_off`), which only a simulated robot can carry out.
+pub trait ScenarioRobot: Robot {
+    /// Carries out a scripted change of the world, at the start of a tick.
+    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
+        Err(RobotError::Device {
+            robot: self.legend().robot().to_owned(),
+            message: format!("{event:?} changes a simulated world, and this robot is not one"),
+        })
+    }
+}
+
+impl ScenarioRobot for ScriptedRobot {}
 
 /// A simulated robot of the digital twin.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -82,12 +97,18 @@ pub enum RobotSpec {
 ///
 /// This is the seam where the simulator plugs in: the `Simulated` arm will become
 /// `Ok(Box::new(crate::sim::SimRobot::new(kind, control_period, seed)?))`, for a type that
-/// implements [`Robot`] with the legend and actions of `crate::robot::critterbot_legend()` /
-/// `critterbot_actions()` (or the Create's), advances the world by exactly `control_period`
-/// seconds per [`Robot::step`] (physics sub-steps inside), and is deterministic given `seed`.
-/// Then set [`SIMULATOR_AVAILABLE`] to true, and handle the scripted world events
-/// ([`super::WorldEvent`]) in the runner's `apply_world_event`.
-pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn Robot>, RobotError> {
+/// - implements [`Robot`] with the legend and actions of `crate::robot::critterbot_legend()` /
+///   `critterbot_actions()` (or `create_legend()` / `create_actions()`), every observation one
+///   reading per legend channel, its time in simulated seconds;
+/// - advances the world by exactly `control_period` seconds per [`Robot::step`] (physics
+///   sub-steps inside), so that learning and physics never drift apart;
+/// - is deterministic given `seed`: the same seed and commands give the same observations, bit
+///   for bit;
+/// - implements [`ScenarioRobot::apply`] for the scripted [`WorldEvent`]s (lamp off/on, a load
+///   added/removed, the floor changed).
+///
+/// Then set [`SIMULATOR_AVAILABLE`] to true: validation stops refusing `critterbot`/`create`.
+pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>, RobotError> {
     let _ = seed;
     match spec {
         RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
@@ -116,6 +137,9 @@ impl ReplayRobot {
         }
     }
 }
+
+/// A replay cannot change the world it recorded: the default refusal.
+impl ScenarioRobot for ReplayRobot {}
 
 impl Robot for ReplayRobot {
     fn legend(&self) -> &Legend {

@@ -25,10 +25,19 @@ use super::config::{EventKind, RobotFile, Scenario};
 use super::error::RunError;
 use super::log::LogWriter;
 use super::report::{self, Series, Summary};
-use super::robots::{RobotSpec, build_robot};
+use super::robots::{RobotSpec, ScenarioRobot, build_robot};
 use crate::horde::features::FeatureFunction;
 use crate::horde::{DemonId, Horde, Signals, SparseVec, Step, UnbiasedEma};
-use crate::robot::{Command, Robot};
+use crate::robot::Command;
+
+/// A run directory's `run.json`: the seed and length the run was started with (the command line
+/// may have changed those of its `scenario.toml`).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct RunFile {
+    pub scenario: String,
+    pub seed: u64,
+    pub ticks: u64,
+}
 
 /// How a run reports its progress while it runs (the binary draws a progress bar with it).
 pub trait Progress {
@@ -160,13 +169,25 @@ pub(crate) fn cumulant_and_gamma(
 /// [`ScriptedRobot`](crate::robot::ScriptedRobot)).
 pub fn run_with_robot(
     scenario: &Scenario,
-    robot: &mut dyn Robot,
+    robot: &mut dyn ScenarioRobot,
     options: &RunOptions,
     progress: &mut dyn Progress,
 ) -> Result<RunOutcome, RunError> {
     let out = &options.out;
     prepare_out(out)?;
     write_file(&out.join("scenario.toml"), scenario.source.as_bytes())?;
+    // What the command line changed (`--seed`, `--ticks`), for `horde eval` of this directory.
+    let run_file = RunFile {
+        scenario: scenario.name.clone(),
+        seed: scenario.seed,
+        ticks: scenario.ticks,
+    };
+    write_file(
+        &out.join("run.json"),
+        serde_json::to_string_pretty(&run_file)
+            .expect("a run file serialises")
+            .as_bytes(),
+    )?;
     let robot_file = RobotFile {
         legend: robot.legend().clone(),
         actions: Some(robot.actions().clone()),
@@ -245,9 +266,10 @@ pub fn run_with_robot(
                     horde.negate_weights();
                 }
                 EventKind::World(w) => {
-                    return Err(RunError::Other(format!(
-                        "tick {t}: the world event {w:?} needs the simulator, which is not built yet"
-                    )));
+                    tracing::info!("tick {t}: {w:?}");
+                    robot
+                        .apply(w)
+                        .map_err(|source| RunError::Robot { tick: t, source })?;
                 }
             }
         }
