@@ -502,3 +502,22 @@ fn parse_reads_a_file_and_names_it_in_messages() {
         .to_string();
     assert!(err.contains("cannot read scenario"), "{err}");
 }
+
+#[test]
+fn the_nexting_scenario_is_valid_but_for_the_missing_simulator() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/nexting.toml");
+    let err = scenario::parse(&path, &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let line = text
+        .lines()
+        .position(|l| l == "kind = \"critterbot\"")
+        .unwrap()
+        + 1;
+    assert!(
+        err.contains(&format!("nexting.toml:{line}:8: robot kind `critterbot`")),
+        "{err}"
+    );
+    assert!(err.contains("the rest of the scenario is valid"), "{err}");
+}

@@ -2071,3 +2071,18 @@ fn alpha_0(p: &LearnerParams) -> f64 {
         StepSize::Constant(a) | StepSize::PerActiveFeature(a) => a,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The annotated example of `scenarios/README.md` uses only keys the schema knows.
+    #[test]
+    fn the_documented_format_is_the_schema() {
+        let readme = include_str!("../../scenarios/README.md");
+        let start = readme.find("```toml\n").expect("a toml block") + "```toml\n".len();
+        let end = start + readme[start..].find("```").expect("its end");
+        let parsed: Result<RawScenario, _> = toml::from_str(&readme[start..end]);
+        assert!(parsed.is_ok(), "{}", parsed.unwrap_err());
+    }
+}
