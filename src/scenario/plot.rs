@@ -334,8 +334,9 @@ fn nmse_plot(fine: &Evaluation, path: &Path, name: &str) -> Result<(), RunError>
 fn predictions_plot(series: &[Series], scenario: &Scenario, path: &Path) -> Result<(), RunError> {
     let mut panels = Vec::new();
     for s in series.iter().take(2) {
-        let g = eval::returns(&s.z, &s.gamma);
-        let scored = eval::reliable_len(&s.gamma, super::report::RETURN_TOLERANCE).min(s.v.len());
+        let gammas = s.gammas();
+        let g = eval::returns(&s.z, &gammas);
+        let scored = eval::reliable_len(&gammas, super::report::RETURN_TOLERANCE).min(s.v.len());
         let start = scored.saturating_sub(PREDICTION_TICKS);
         let t = |k: usize| k as f64 * scenario.control_period;
         let v: Vec<(f64, f64)> = (start..scored)

@@ -31,15 +31,18 @@ use crate::horde::{DemonId, DemonStatus, SparseVec};
 /// The weight of the truncated tail of a return beyond which it is not scored.
 pub const RETURN_TOLERANCE: f64 = 0.01;
 
-/// What the run recorded for one evaluated demon: `v[t] = V_t`, `z[t] = Z_{t+1}`,
-/// `gamma[t] = γ_{t+1}`.
+/// What the run recorded for one evaluated demon: `v[t] = V_t`, `z[t] = Z_{t+1}` and the
+/// terminations `γ_{t+1}` — stored once when they are constant (the usual case), so a demon
+/// costs 16 bytes a tick.
 #[derive(Clone, Debug, Default)]
 pub struct Series {
     /// The demon's index in the scenario.
     pub demon: usize,
     pub v: Vec<f64>,
     pub z: Vec<f64>,
-    pub gamma: Vec<f64>,
+    /// `γ_{t+1}` of each tick, empty while every one so far equals `first_gamma`.
+    gamma: Vec<f64>,
+    first_gamma: Option<f64>,
 }
 
 impl Series {
@@ -48,14 +51,33 @@ impl Series {
             demon,
             v: Vec::with_capacity(n),
             z: Vec::with_capacity(n),
-            gamma: Vec::with_capacity(n),
+            gamma: Vec::new(),
+            first_gamma: None,
         }
     }
 
     pub fn push(&mut self, v: f64, z: f64, gamma: f64) {
         self.v.push(v);
         self.z.push(z);
-        self.gamma.push(gamma);
+        match self.first_gamma {
+            None => self.first_gamma = Some(gamma),
+            Some(g) if self.gamma.is_empty() && g.to_bits() == gamma.to_bits() => {}
+            Some(g) => {
+                if self.gamma.is_empty() {
+                    self.gamma = vec![g; self.v.len() - 1];
+                }
+                self.gamma.push(gamma);
+            }
+        }
+    }
+
+    /// `γ_{t+1}` of every tick.
+    pub fn gammas(&self) -> Vec<f64> {
+        if self.gamma.is_empty() {
+            vec![self.first_gamma.unwrap_or(0.0); self.v.len()]
+        } else {
+            self.gamma.clone()
+        }
     }
 }
 
@@ -208,8 +230,9 @@ pub fn evaluate_with(
     let at = checkpoint_ticks(ticks, checkpoints);
     let mut demons = Vec::with_capacity(series.len());
     for s in series {
-        let g = eval::returns(&s.z, &s.gamma);
-        let scored = eval::reliable_len(&s.gamma, RETURN_TOLERANCE).min(s.v.len());
+        let gammas = s.gammas();
+        let g = eval::returns(&s.z, &gammas);
+        let scored = eval::reliable_len(&gammas, RETURN_TOLERANCE).min(s.v.len());
         let finite = s.v[..scored].iter().all(|v| v.is_finite());
         let var = variance(&g[..scored]).filter(|&v| v > 0.0 && finite);
         let mut curve = Vec::with_capacity(at.len());
@@ -581,5 +604,17 @@ mod tests {
             [0.0, 100.0, 200.0, 300.0, 400.0, 500.0, 600.0]
         );
         assert!(nice_ticks(1.0, 1.0, 5).is_empty());
+    }
+
+    #[test]
+    fn a_series_stores_a_constant_termination_once() {
+        let mut s = Series::with_capacity(0, 4);
+        s.push(0.0, 1.0, 0.5);
+        s.push(0.0, 1.0, 0.5);
+        assert_eq!(s.gammas(), [0.5, 0.5]);
+        assert!(s.gamma.is_empty());
+        s.push(0.0, 1.0, 0.0);
+        s.push(0.0, 1.0, 0.5);
+        assert_eq!(s.gammas(), [0.5, 0.5, 0.0, 0.5]);
     }
 }

@@ -174,6 +174,16 @@ pub fn run_with_robot(
     progress: &mut dyn Progress,
 ) -> Result<RunOutcome, RunError> {
     let out = &options.out;
+    // The robot must be the one the scenario was validated against.
+    if !robot.legend().names().eq(scenario.legend.names())
+        || robot.actions().names() != scenario.actions.names()
+    {
+        return Err(RunError::Other(format!(
+            "robot `{}` does not have the channels and actions the scenario was validated \
+             against (the names or their order differ)",
+            robot.legend().robot()
+        )));
+    }
     prepare_out(out)?;
     write_file(&out.join("scenario.toml"), scenario.source.as_bytes())?;
     // What the command line changed (`--seed`, `--ticks`), for `horde eval` of this directory.
