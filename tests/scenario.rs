@@ -521,3 +521,21 @@ fn the_nexting_scenario_is_valid_but_for_the_missing_simulator() {
     );
     assert!(err.contains("the rest of the scenario is valid"), "{err}");
 }
+
+#[test]
+fn a_log_without_robot_json_replays_with_the_scenarios_legend_and_actions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let copy = tmp.path().join("elsewhere.csv");
+    std::fs::copy(demo_log(), &copy).unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let overrides = Overrides {
+        replay_log: Some(copy),
+        ..Overrides::default()
+    };
+    let s = scenario::parse(&root.join("scenarios/replay-demo.toml"), &overrides).unwrap();
+    let replay = s.replay().unwrap();
+    assert_eq!(replay.legend_source, LegendSource::Scenario);
+    assert_eq!(s.legend.channel("Light0").unwrap().max, 1023.0);
+    assert_eq!(s.actions.names(), ["forward", "backward", "stop"]);
+    assert_eq!(s.ticks, 6000);
+}

@@ -200,6 +200,7 @@ impl Scenario {
                     LegendSource::Scenario => "from the scenario".to_owned(),
                     LegendSource::File(p) => format!("from {}", p.display()),
                     LegendSource::Inferred => "inferred from the log".to_owned(),
+                    LegendSource::Robot(name) => format!("of the {name}"),
                 }
             ),
         };
@@ -752,6 +753,12 @@ impl<'a> Validator<'a> {
                 robot.actions,
                 LegendSource::File(file.clone()),
             )
+        } else if let Some(kind) = simulated {
+            let legend = match kind {
+                SimulatedKind::Critterbot => critterbot_legend(),
+                SimulatedKind::Create => create_legend(),
+            };
+            (legend, None, LegendSource::Robot(kind.name().to_owned()))
         } else if let Some(channels) = &r.channels {
             let mut specs = Vec::with_capacity(channels.len());
             for c in channels {
@@ -823,11 +830,28 @@ impl<'a> Validator<'a> {
         }
 
         let placeholder = || Command::Voltages(Vec::new());
-        let actions = if let (Some(list), None) = (&r.actions, &self.overrides.replay_log) {
-            let names: Vec<String> = list.iter().map(|a| a.get_ref().clone()).collect();
-            ActionSet::new(names.clone(), names.iter().map(|_| placeholder()).collect())
-                .map_err(|e| self.err(list[0].span(), format!("invalid `actions`: {e}")))?
-        } else if let Some(actions) = file_actions {
+        // The actions: the scenario's list, a robot.json's (which wins for a run's log given on
+        // the command line), a simulated robot's own, or else the log's action column.
+        let listed = match &r.actions {
+            Some(list) => {
+                let names: Vec<String> = list.iter().map(|a| a.get_ref().clone()).collect();
+                Some(
+                    ActionSet::new(names.clone(), names.iter().map(|_| placeholder()).collect())
+                        .map_err(|e| self.err(list[0].span(), format!("invalid `actions`: {e}")))?,
+                )
+            }
+            None => None,
+        };
+        let own = simulated.map(|k| match k {
+            SimulatedKind::Critterbot => critterbot_actions(),
+            SimulatedKind::Create => create_actions(),
+        });
+        let chosen = if self.overrides.replay_log.is_some() {
+            file_actions.or(listed).or(own)
+        } else {
+            listed.or(file_actions).or(own)
+        };
+        let actions = if let Some(actions) = chosen {
             actions
         } else if let Some(recorded) = &log.actions {
             let mut names: Vec<String> = Vec::new();

@@ -52,6 +52,8 @@ pub enum LegendSource {
     File(std::path::PathBuf),
     /// The CSV header, with each channel's range taken from its readings.
     Inferred,
+    /// The simulated robot the scenario names (a log of that robot replayed in its place).
+    Robot(String),
 }
 
 /// A recorded log, ready to replay: the legend and actions it is read with, and what each row
