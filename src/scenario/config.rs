@@ -402,12 +402,12 @@ impl<'a> Validator<'a> {
         let defaults = layer!(raw.defaults);
         let feature_n = {
             // The size of x does not depend on the prediction ranges.
-            let dummy: Vec<ChannelRange> = pending
-                .iter()
-                .map(|p| ChannelRange::new(p.demon.clone(), 0.0, 1.0))
-                .collect();
-            let mut unique = dummy.clone();
-            unique.dedup_by(|a, b| a.name == b.name);
+            let mut unique: Vec<ChannelRange> = Vec::new();
+            for p in &pending {
+                if !unique.iter().any(|u| u.name == p.demon) {
+                    unique.push(ChannelRange::new(p.demon.clone(), 0.0, 1.0));
+                }
+            }
             features
                 .build(&channel_ranges(&legend), &unique)
                 .map_err(|e| self.err(raw.features.span(), format!("invalid features: {e}")))?

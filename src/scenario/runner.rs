@@ -333,7 +333,7 @@ pub fn run_with_robot(
         std::mem::swap(&mut x_t, &mut x_tp1);
 
         if options.realtime {
-            let deadline = period * (t as u32 + 1);
+            let deadline = period.mul_f64((t + 1) as f64);
             let elapsed = started.elapsed();
             if elapsed < deadline {
                 std::thread::sleep(deadline - elapsed);
