@@ -539,3 +539,23 @@ fn a_log_without_robot_json_replays_with_the_scenarios_legend_and_actions() {
     assert_eq!(s.actions.names(), ["forward", "backward", "stop"]);
     assert_eq!(s.ticks, 6000);
 }
+
+#[test]
+fn a_run_without_recorded_predictions_cannot_be_evaluated_from_its_log() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = parse(&text(
+        "length = { ticks = 50 }",
+        &format!(
+            "{FEATURES}\n[[demons]]\nname = \"d\"\ncumulant = {{ channel = \"Light0\" }}\ngamma = 0.5\n[record]\npredictions = false\nplots = false\n"
+        ),
+    ))
+    .unwrap();
+    let out = tmp.path().join("run");
+    run(&s, &out).unwrap();
+    let header = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    assert!(!header.lines().next().unwrap().contains("pred:"));
+    assert!(!out.join("nmse.png").exists());
+    let err = report::evaluate_run_dir(&out).unwrap_err().to_string();
+    assert!(err.contains("no column `pred:d`"), "{err}");
+    assert!(err.contains("predictions = false"), "{err}");
+}

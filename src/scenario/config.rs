@@ -774,6 +774,23 @@ impl<'a> Validator<'a> {
                     *c.max.get_ref(),
                     kind,
                 );
+                let reserved = [
+                    super::log::TIME_COLUMN,
+                    super::log::ACTION_COLUMN,
+                    super::log::MU_COLUMN,
+                ];
+                if reserved.contains(&spec.name.as_str())
+                    || spec.name.starts_with(super::log::PREDICTION_COLUMN_PREFIX)
+                {
+                    return Err(self.err(
+                        c.name.span(),
+                        format!(
+                            "channel name `{}` is reserved for a run log's own columns (`time`, \
+                             `action`, `mu`, `pred:NAME`)",
+                            spec.name
+                        ),
+                    ));
+                }
                 if log.channel_index(&spec.name).is_none() {
                     return Err(self.err(
                         c.name.span(),
