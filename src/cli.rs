@@ -87,8 +87,11 @@ pub struct ReplayArgs {
     /// The scenario whose features and demons learn (its robot is replaced by the log).
     #[arg(long)]
     pub scenario: PathBuf,
+    /// Learn from this many ticks only (default: the whole log).
     #[arg(long)]
     pub ticks: Option<u64>,
+    /// Use this seed (default: the seed of the run that wrote the log, from the `run.json`
+    /// beside it, else the scenario's).
     #[arg(long)]
     pub seed: Option<u64>,
     /// The output directory (default `runs/NAME-replay`); it must not already hold files.
