@@ -16,6 +16,12 @@
 //!
 //! The median and the mean are over the demons whose NMSE is defined (returns not constant,
 //! predictions finite). `[checks]` are judged on the last window.
+//!
+//! The cumulants and terminations are those of each demon's question, evaluated on the recorded
+//! observations and features — with one approximation: a cumulant that reads another demon's
+//! prediction (`cumulant = { prediction = "…" }`) is scored against that demon's *recorded*
+//! prediction at `t+1`, made after its update of tick `t`, where the learner saw the one made
+//! before it. The two differ by one update of the other demon's weights.
 
 use std::path::{Path, PathBuf};
 
