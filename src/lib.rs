@@ -8,4 +8,5 @@ pub mod bench;
 pub mod horde;
 pub mod oi;
 pub mod robot;
+pub mod scenario;
 pub mod sim;
