@@ -267,20 +267,15 @@ fn list(what: Option<&str>) -> Result<ExitCode> {
         ),
     };
     if robots {
-        let sim = if scenario::SIMULATOR_AVAILABLE {
-            "simulated"
-        } else {
-            "simulated — the simulator is not built yet"
-        };
         println!("robots:");
         println!(
-            "  {:<20} {} channels, {} actions ({sim})",
+            "  {:<20} {} channels, {} actions (simulated)",
             "critterbot",
             critterbot_legend().len(),
             critterbot_actions().len()
         );
         println!(
-            "  {:<20} {} channels, {} actions ({sim})",
+            "  {:<20} {} channels, {} actions (not simulated yet)",
             "create",
             create_legend().len(),
             create_actions().len()

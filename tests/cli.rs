@@ -463,22 +463,23 @@ alpha_h = 0.01
 }
 
 #[test]
-fn a_simulated_robot_is_refused_until_the_simulator_exists() {
+fn a_robot_the_simulator_lacks_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = tmp.path().join("nexting.toml");
+    let path = tmp.path().join("create.toml");
     std::fs::write(
         &path,
         r#"length = { ticks = 100 }
 [robot]
-kind = "critterbot"
+kind = "create"
 [behaviour]
 kind = "random"
 persistence = 0.5
 [features]
-preset = "critterbot-nexting"
-[[generate]]
-kind = "every_sensor"
-gammas = [0.0, 0.8, 0.95, 0.9875]
+groups = [{ inputs = ["BatteryVoltage"], intervals = 4, tilings = 2 }]
+[[demons]]
+name = "voltage"
+cumulant = { channel = "BatteryVoltage" }
+gamma = 0.5
 "#,
     )
     .unwrap();
@@ -492,14 +493,48 @@ gammas = [0.0, 0.8, 0.95, 0.9875]
     assert_eq!(code(&o), 2);
     let err = stderr(&o);
     assert!(
-        err.contains("nexting.toml:3:8: robot kind `critterbot`"),
+        err.contains("create.toml:3:8: robot kind `create`"),
         "{err}"
     );
-    assert!(
-        err.contains("the simulator, which is not built yet"),
-        "{err}"
-    );
+    assert!(err.contains("is not simulated yet"), "{err}");
     assert!(!out.exists());
+}
+
+/// CI's nexting run (SPEC §6 nexting, thesis Fig. 5.6): 2160 TD(λ) demons for 10 simulated
+/// minutes of wall following on the simulated Critterbot. The scenario's own check requires the
+/// median demon to explain at least half of its target's variance at the end (exit 1 if not);
+/// the thesis's robot reached 71 % after 30 minutes.
+#[test]
+fn nexting_ci_learns_on_the_simulated_critterbot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("nexting-ci");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let o = horde(&[
+        "run",
+        root.join("scenarios/nexting-ci.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["demons"], 2160);
+    assert_eq!(summary["fast_demons"], 2160);
+    assert_eq!(summary["diverged"], 0);
+    let last = summary["checkpoints"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .clone();
+    let median = last["median_nmse"].as_f64().unwrap();
+    let first = summary["checkpoints"][0]["median_nmse"].as_f64().unwrap();
+    println!("median NMSE: first window {first:.3}, last window {median:.3}");
+    assert!(
+        median <= 0.5 && median < first,
+        "median NMSE {median} (first window {first})"
+    );
 }
 
 #[test]

@@ -268,14 +268,6 @@ fn a_simulated_robot_validates_the_rest_against_its_legend() {
         &["`log` applies only to `kind = \"replay\"`"],
     );
     fails_at(
-        &sim("[[generate]]\nkind = \"every_sensor\"\ngammas = [0.0, 0.8, 0.95, 0.9875]\n"),
-        "\"critterbot\"",
-        &[
-            "the simulator, which is not built yet",
-            "the rest of the scenario is valid",
-        ],
-    );
-    fails_at(
         &sim("[[demons]]\nname = \"d\"\ncumulant = { channel = \"Light3\" }\ngamma = 0.5\n")
             .replace("kind = \"random\"", "kind = \"greedy\"")
             .replace("persistence = 0.5\n", ""),
@@ -504,22 +496,10 @@ fn parse_reads_a_file_and_names_it_in_messages() {
 }
 
 #[test]
-fn the_nexting_scenario_is_valid_but_for_the_missing_simulator() {
+fn the_nexting_scenario_is_valid() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/nexting.toml");
-    let err = scenario::parse(&path, &Overrides::default())
-        .unwrap_err()
-        .to_string();
-    let text = std::fs::read_to_string(&path).unwrap();
-    let line = text
-        .lines()
-        .position(|l| l == "kind = \"critterbot\"")
-        .unwrap()
-        + 1;
-    assert!(
-        err.contains(&format!("nexting.toml:{line}:8: robot kind `critterbot`")),
-        "{err}"
-    );
-    assert!(err.contains("the rest of the scenario is valid"), "{err}");
+    let s = scenario::parse(&path, &Overrides::default()).unwrap();
+    assert_eq!(s.demons.len(), 2160);
 }
 
 #[test]

@@ -20,7 +20,7 @@ use toml::Spanned;
 use super::behaviour::{BehaviourSpec, WallFollower};
 use super::error::{ScenarioError, SourceText};
 use super::log::{LogData, ReadOptions};
-use super::robots::{LegendSource, Replay, RobotSpec, SIMULATOR_AVAILABLE, SimulatedKind};
+use super::robots::{LegendSource, Replay, RobotSpec, SimulatedKind};
 use super::schema::*;
 use crate::horde::features::{
     self, ChannelRange, FeatureFunction, FeatureSpec, PREDICTION_PREFIX, PassThrough, TilingGroup,
@@ -489,13 +489,13 @@ impl<'a> Validator<'a> {
         let checks = self.checks(&raw.checks)?;
 
         if let RobotSpec::Simulated { kind, .. } = &robot_spec
-            && !SIMULATOR_AVAILABLE
+            && !kind.available()
         {
             return Err(self.err(
                 raw.robot.get_ref().kind.span(),
                 format!(
-                    "robot kind `{}` runs in the simulator, which is not built yet (the rest of \
-                     the scenario is valid); allowed now: `replay` (a recorded log)",
+                    "robot kind `{}` is not simulated yet (the rest of the scenario is valid); \
+                     allowed now: `critterbot` (simulated) or `replay` (a recorded log)",
                     kind.name()
                 ),
             ));

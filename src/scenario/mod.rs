@@ -28,8 +28,7 @@ pub use config::{
 };
 pub use error::{RunError, ScenarioError};
 pub use robots::{
-    LegendSource, Replay, ReplayRobot, RobotSpec, SIMULATOR_AVAILABLE, ScenarioRobot,
-    SimulatedKind, build_robot,
+    LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SimulatedKind, build_robot,
 };
 pub use runner::{
     NoProgress, Progress, ProgressStatus, RunFile, RunOptions, RunOutcome, run, run_with_robot,

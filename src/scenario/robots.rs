@@ -1,6 +1,6 @@
 //! Which robot a scenario drives, and the one place where a robot is built from its spec:
-//! [`build_robot`]. A replay robot ([`ReplayRobot`]) is built here; the simulated Critterbot and
-//! Create will be built here too, once the simulator (`src/sim/`) exists — see [`build_robot`].
+//! [`build_robot`]. A replay robot ([`ReplayRobot`]) and the simulated Critterbot
+//! (`crate::sim::SimCritterbot`) are built here; the simulated Create will be too.
 
 use std::sync::Arc;
 
@@ -39,9 +39,13 @@ impl SimulatedKind {
     }
 }
 
-/// Whether the simulator is built into this binary. It is not yet: a scenario with a simulated
-/// robot validates everything else and then stops at its `kind` with a clear message.
-pub const SIMULATOR_AVAILABLE: bool = false;
+impl SimulatedKind {
+    /// Whether the simulator has this robot yet. The Critterbot is simulated; the Create is not
+    /// yet, so a scenario with it validates everything else and then stops at its `kind`.
+    pub fn available(self) -> bool {
+        matches!(self, SimulatedKind::Critterbot)
+    }
+}
 
 /// Where a replay's legend came from.
 #[derive(Clone, Debug, PartialEq)]
@@ -97,8 +101,7 @@ pub enum RobotSpec {
 
 /// Builds the robot a scenario names. `seed` seeds whatever is random in a simulated world.
 ///
-/// This is the seam where the simulator plugs in: the `Simulated` arm will become
-/// `Ok(Box::new(crate::sim::SimRobot::new(kind, control_period, seed)?))`, for a type that
+/// This is the seam where the simulator plugs in. A simulated robot
 /// - implements [`Robot`] with the legend and actions of `crate::robot::critterbot_legend()` /
 ///   `critterbot_actions()` (or `create_legend()` / `create_actions()`), every observation one
 ///   reading per legend channel, its time in simulated seconds;
@@ -109,13 +112,27 @@ pub enum RobotSpec {
 /// - implements [`ScenarioRobot::apply`] for the scripted [`WorldEvent`]s (lamp off/on, a load
 ///   added/removed, the floor changed).
 ///
-/// Then set [`SIMULATOR_AVAILABLE`] to true: validation stops refusing `critterbot`/`create`.
+/// and [`SimulatedKind::available`] says which kinds the simulator has.
 pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>, RobotError> {
-    let _ = seed;
     match spec {
+        RobotSpec::Simulated {
+            kind: SimulatedKind::Critterbot,
+            control_period,
+        } => {
+            let config = crate::sim::SimConfig {
+                control_period: *control_period,
+                ..crate::sim::SimConfig::with_seed(seed)
+            };
+            let robot =
+                crate::sim::SimCritterbot::in_rlai_pen(config).map_err(|e| RobotError::Device {
+                    robot: "critterbot".into(),
+                    message: e.to_string(),
+                })?;
+            Ok(Box::new(robot))
+        }
         RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
             robot: kind.name().to_owned(),
-            message: "the simulator is not built yet".into(),
+            message: "the simulator has no model of this robot yet".into(),
         }),
         RobotSpec::Replay(replay) => Ok(Box::new(ReplayRobot::new(Arc::clone(replay)))),
     }
@@ -182,5 +199,26 @@ impl Robot for ReplayRobot {
             return Err(RobotError::EndOfStream { steps: 0 });
         }
         Ok(self.replay.observation(self.position))
+    }
+}
+
+/// The simulated Critterbot carries out the world events of a scenario.
+impl ScenarioRobot for crate::sim::SimCritterbot {
+    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
+        let device = |message: String| RobotError::Device {
+            robot: "critterbot".into(),
+            message,
+        };
+        let result = match event {
+            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
+            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
+            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
+            WorldEvent::AddLoad | WorldEvent::RemoveLoad => {
+                return Err(device(format!(
+                    "{event:?} changes the Create's cargo, and this is the Critterbot"
+                )));
+            }
+        };
+        result.map_err(|e| device(e.to_string()))
     }
 }
