@@ -140,21 +140,7 @@ impl GtdBlock {
         j * stride..(j + 1) * stride
     }
 
-    fn tick(&mut self, s: &Shared<'_>) {
-        super::dispatch!(self, s)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn tick_avx512(&mut self, s: &Shared<'_>) {
-        self.tick_kernel(s);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn tick_avx2(&mut self, s: &Shared<'_>) {
-        self.tick_kernel(s);
-    }
+    super::block_kernels!();
 
     #[inline(always)]
     fn tick_kernel(&mut self, s: &Shared<'_>) {

@@ -168,6 +168,30 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
+/// Defines a block's `tick` (dispatching on [`Kernel`]) and its AVX2 and AVX-512 compilations of
+/// `tick_kernel`, which must be `#[inline(always)]` so that each copy is compiled for its
+/// instruction set.
+macro_rules! block_kernels {
+    () => {
+        fn tick(&mut self, s: &Shared<'_>) {
+            super::dispatch!(self, s)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx512f")]
+        fn tick_avx512(&mut self, s: &Shared<'_>) {
+            self.tick_kernel(s);
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn tick_avx2(&mut self, s: &Shared<'_>) {
+            self.tick_kernel(s);
+        }
+    };
+}
+pub(crate) use block_kernels;
+
 /// The fault of a group whose termination gave `gamma` (outside [0, 1] or not a number), as
 /// the reference `DemonSet` reports it.
 pub(crate) fn gamma_fault(gamma: f64) -> Option<crate::horde::Fault> {

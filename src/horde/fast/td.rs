@@ -65,24 +65,8 @@ impl Block {
         self.cumulants.len()
     }
 
-    /// One tick of this block, with the widest vector instructions the CPU has. The kernels
-    /// are the same code compiled twice; without fused multiply-adds written out, the compiler
-    /// may not contract `a * b + c`, so both give the same results, bit for bit.
-    fn tick(&mut self, s: &Shared<'_>) {
-        super::dispatch!(self, s)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn tick_avx512(&mut self, s: &Shared<'_>) {
-        self.tick_kernel(s);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn tick_avx2(&mut self, s: &Shared<'_>) {
-        self.tick_kernel(s);
-    }
+    // One tick of this block, compiled for the kernel the Horde runs (see `Kernel`).
+    super::block_kernels!();
 
     #[inline(always)]
     fn tick_kernel(&mut self, s: &Shared<'_>) {
