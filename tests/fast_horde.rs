@@ -119,6 +119,64 @@ fn step<'a>(a: &'a Tick, b: &'a Tick) -> Step<'a> {
     }
 }
 
+/// The largest gap between fast and reference predictions, per demon, relative to the largest
+/// reference prediction of that demon: `|fast − reference| / (1 + max |reference|)`.
+#[derive(Default)]
+struct Agreement {
+    worst: Vec<f64>,
+    scale: Vec<f64>,
+}
+
+impl Agreement {
+    fn record(&mut self, fast: &[f64], reference: &[f64]) {
+        self.worst.resize(fast.len(), 0.0);
+        self.scale.resize(fast.len(), 0.0);
+        for (k, (f, r)) in fast.iter().zip(reference).enumerate() {
+            self.worst[k] = self.worst[k].max((f - r).abs());
+            self.scale[k] = self.scale[k].max(r.abs());
+        }
+    }
+
+    fn relative(&self, k: usize) -> f64 {
+        self.worst[k] / (1.0 + self.scale[k])
+    }
+
+    /// Prints the largest relative gap and asserts every demon is within [`TOL`].
+    fn check(&self, what: &str, fast: &FastHorde) {
+        let demons = self.worst.len();
+        let k = (0..demons)
+            .max_by(|&a, &b| self.relative(a).total_cmp(&self.relative(b)))
+            .expect("some demons");
+        println!(
+            "{what}: largest |fast − reference| / (1 + max |prediction|) = {:.2e} ({})",
+            self.relative(k),
+            fast.name(DemonId(k))
+        );
+        for k in 0..demons {
+            assert!(
+                self.relative(k) <= TOL,
+                "{}: off by {} (predictions up to {})",
+                fast.name(DemonId(k)),
+                self.worst[k],
+                self.scale[k]
+            );
+        }
+    }
+}
+
+/// Asserts that neither Horde has a diverged demon.
+fn assert_none_diverged(fast: &FastHorde, reference: &DemonSet) {
+    let diverged: Vec<_> = reference
+        .diverged()
+        .map(|(_, d)| d.name().to_owned())
+        .collect();
+    assert!(
+        diverged.is_empty(),
+        "reference demons diverged: {diverged:?}"
+    );
+    assert_eq!(fast.diverged().count(), 0);
+}
+
 #[test]
 fn fast_td_matches_the_reference_learners() {
     let ticks = stream(11, 5000);
@@ -131,50 +189,17 @@ fn fast_td_matches_the_reference_learners() {
         reference.add(name, q, LearnerKind::Td, &params).unwrap();
     }
     assert!(fast.groups() >= 7 * 3);
-    let demons = fast.len();
-    let (mut worst, mut scale) = (vec![0.0f64; demons], vec![0.0f64; demons]);
+    let mut agreement = Agreement::default();
     for w in ticks.windows(2) {
         let s = step(&w[0], &w[1]);
         fast.step(&s).unwrap();
         reference.step(&s).unwrap();
-        for (k, (f, r)) in fast
-            .predictions()
-            .iter()
-            .zip(reference.predictions())
-            .enumerate()
-        {
-            worst[k] = worst[k].max((f - r).abs());
-            scale[k] = scale[k].max(r.abs());
-        }
+        agreement.record(&fast.predictions(), &reference.predictions());
     }
-    assert_eq!(reference.diverged().count(), 0);
-    assert_eq!(fast.diverged().count(), 0);
-    let relative: Vec<f64> = worst
-        .iter()
-        .zip(&scale)
-        .map(|(w, s)| w / (1.0 + s))
-        .collect();
-    let (k, &largest) = relative
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .unwrap();
-    println!(
-        "{demons} demons, 5000 ticks: largest |fast − reference| / (1 + max |prediction|) = \
-         {largest:.2e} ({})",
-        fast.name(DemonId(k))
-    );
-    for k in 0..demons {
-        assert!(
-            relative[k] <= TOL,
-            "{}: off by {} (predictions up to {})",
-            fast.name(DemonId(k)),
-            worst[k],
-            scale[k]
-        );
-    }
+    assert_none_diverged(&fast, &reference);
+    agreement.check(&format!("{} TD(λ) demons, 5000 ticks", fast.len()), &fast);
     // And the weights themselves, made explicit, agree too.
-    for (id, demon_scale) in scale.iter().enumerate() {
+    for (id, demon_scale) in agreement.scale.iter().enumerate() {
         let fw = fast.weights(DemonId(id));
         let rw = reference.demon(DemonId(id)).learner().weights();
         let gap = fw
@@ -362,10 +387,10 @@ fn fast_gtd_and_rupee_match_the_reference_learners() {
             reference.add(name, q, LearnerKind::Gtd, &params).unwrap();
         }
     }
-    let demons = fast.len();
-    let (mut worst, mut scale) = (vec![0.0f64; demons], vec![0.0f64; demons]);
-    let mut rupee_worst = vec![0.0f64; demons];
-    let mut rupee_scale = vec![0.0f64; demons];
+    let mut agreement = Agreement::default();
+    // RUPEE is compared as an MSPBE estimate (RUPEE²): the square root amplifies any rounding
+    // without bound where the estimate nears zero.
+    let mut rupee = Agreement::default();
     for (t, w) in ticks.windows(2).enumerate() {
         let s = Step {
             a_t: actions[t],
@@ -374,77 +399,22 @@ fn fast_gtd_and_rupee_match_the_reference_learners() {
         };
         fast.step(&s).unwrap();
         reference.step(&s).unwrap();
-        for (k, (f, r)) in fast
-            .predictions()
-            .iter()
-            .zip(reference.predictions())
-            .enumerate()
-        {
-            worst[k] = worst[k].max((f - r).abs());
-            scale[k] = scale[k].max(r.abs());
-        }
+        agreement.record(&fast.predictions(), &reference.predictions());
         if t > 100 {
-            for &id in &monitored {
-                // Compared as MSPBE estimates (RUPEE²): the square root amplifies any rounding
-                // without bound where the estimate nears zero.
-                let (f, r) = (
-                    fast.rupee(id).unwrap(),
-                    reference.demon(id).rupee().unwrap(),
-                );
-                rupee_worst[id.0] = rupee_worst[id.0].max((f * f - r * r).abs());
-                rupee_scale[id.0] = rupee_scale[id.0].max(r * r);
-            }
+            let squares = |r: Option<f64>| r.map_or(0.0, |r| r * r);
+            let f: Vec<f64> = (0..fast.len())
+                .map(|k| squares(fast.rupee(DemonId(k))))
+                .collect();
+            let r: Vec<f64> = (0..fast.len())
+                .map(|k| squares(reference.demon(DemonId(k)).rupee()))
+                .collect();
+            rupee.record(&f, &r);
         }
     }
-    let diverged: Vec<_> = reference
-        .diverged()
-        .map(|(_, d)| d.name().to_owned())
-        .collect();
-    assert!(
-        diverged.is_empty(),
-        "reference demons diverged: {diverged:?}"
-    );
-    assert_eq!(fast.diverged().count(), 0);
-    let relative: Vec<f64> = worst
-        .iter()
-        .zip(&scale)
-        .map(|(w, s)| w / (1.0 + s))
-        .collect();
-    let (k, &largest) = relative
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .unwrap();
-    let rupee_relative: Vec<f64> = rupee_worst
-        .iter()
-        .zip(&rupee_scale)
-        .map(|(w, s)| w / (1.0 + s))
-        .collect();
-    let largest_rupee = rupee_relative.iter().copied().fold(0.0, f64::max);
-    println!(
-        "{demons} GTD(λ) demons, 4000 ticks: largest |fast − reference| / (1 + max |prediction|) \
-         = {largest:.2e} ({}); the same for RUPEE_vec² (ticks 100 on): {largest_rupee:.2e}",
-        fast.name(DemonId(k))
-    );
-    for k in 0..demons {
-        assert!(
-            relative[k] <= TOL,
-            "{}: off by {} (predictions up to {})",
-            fast.name(DemonId(k)),
-            worst[k],
-            scale[k]
-        );
-    }
-    assert!(monitored.iter().all(|id| rupee_scale[id.0] > 0.0));
-    for &id in &monitored {
-        assert!(
-            rupee_relative[id.0] <= TOL,
-            "{}: RUPEE off by {} (values up to {})",
-            fast.name(id),
-            rupee_worst[id.0],
-            rupee_scale[id.0]
-        );
-    }
+    assert_none_diverged(&fast, &reference);
+    agreement.check(&format!("{} GTD(λ) demons, 4000 ticks", fast.len()), &fast);
+    rupee.check("their RUPEE_vec², ticks 100 on", &fast);
+    assert!(monitored.iter().all(|id| rupee.scale[id.0] > 0.0));
 }
 
 /// GQ(λ) demons on state-action features: constant-action targets (ρ = 0 whenever another action
@@ -499,8 +469,7 @@ fn fast_gq_matches_the_reference_learners() {
             .unwrap();
         reference.add(name, q, LearnerKind::Gq, &params).unwrap();
     }
-    let demons = fast.len();
-    let (mut worst, mut scale) = (vec![0.0f64; demons], vec![0.0f64; demons]);
+    let mut agreement = Agreement::default();
     for (t, w) in ticks.windows(2).enumerate() {
         let s = Step {
             a_t: actions[t],
@@ -509,53 +478,12 @@ fn fast_gq_matches_the_reference_learners() {
         };
         fast.step(&s).unwrap();
         reference.step(&s).unwrap();
-        for (k, (f, r)) in fast
-            .predictions()
-            .iter()
-            .zip(reference.predictions())
-            .enumerate()
-        {
-            worst[k] = worst[k].max((f - r).abs());
-            scale[k] = scale[k].max(r.abs());
-        }
+        agreement.record(&fast.predictions(), &reference.predictions());
     }
-    let diverged: Vec<_> = reference
-        .diverged()
-        .map(|(_, d)| d.name().to_owned())
-        .collect();
-    assert!(
-        diverged.is_empty(),
-        "reference demons diverged: {diverged:?}"
-    );
-    assert_eq!(fast.diverged().count(), 0);
-    let relative: Vec<f64> = worst
-        .iter()
-        .zip(&scale)
-        .map(|(w, s)| w / (1.0 + s))
-        .collect();
-    let (k, &largest) = relative
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .unwrap();
-    println!(
-        "{demons} GQ(λ) demons, 3000 ticks: largest |fast − reference| / (1 + max |prediction|) \
-         = {largest:.2e} ({})",
-        fast.name(DemonId(k))
-    );
-    assert!(
-        scale.iter().filter(|&&s| s > 1e-3).count() > demons / 2,
-        "they learned little"
-    );
-    for k in 0..demons {
-        assert!(
-            relative[k] <= TOL,
-            "{}: off by {} (predictions up to {})",
-            fast.name(DemonId(k)),
-            worst[k],
-            scale[k]
-        );
-    }
+    assert_none_diverged(&fast, &reference);
+    agreement.check(&format!("{} GQ(λ) demons, 3000 ticks", fast.len()), &fast);
+    let learned = agreement.scale.iter().filter(|&&s| s > 1e-3).count();
+    assert!(learned > fast.len() / 2, "they learned little");
 }
 
 /// Groups large enough to fill several blocks (70 TD(λ) demons: 64 + 6; 40 GTD(λ) and 40
