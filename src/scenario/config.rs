@@ -96,6 +96,8 @@ pub struct ScheduledEvent {
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordSpec {
     pub predictions: bool,
+    /// Log the predictions of the evaluated demons only.
+    pub only_evaluated: bool,
     pub flush_every: u64,
     pub checkpoints: usize,
     pub evaluate_at_most: usize,
@@ -385,13 +387,19 @@ impl<'a> Validator<'a> {
             replay.as_deref(),
             &raw.robot,
         )?;
-        let behaviour = self.behaviour(
-            raw.behaviour.as_ref(),
-            &legend,
-            &actions,
-            replay.is_some(),
-            &raw.robot,
-        )?;
+        // A log given on the command line (`horde replay`, `horde eval`) replaces the robot and
+        // with it the behaviour: the actions are the log's, whatever drove the original run.
+        let behaviour = if self.overrides.replay_log.is_some() {
+            BehaviourSpec::Recorded
+        } else {
+            self.behaviour(
+                raw.behaviour.as_ref(),
+                &legend,
+                &actions,
+                replay.is_some(),
+                &raw.robot,
+            )?
+        };
 
         let names: Vec<&str> = legend.names().collect();
         let (features, pending, ranges) = self.features(&raw.features, &legend)?;
@@ -1903,8 +1911,24 @@ impl<'a> Validator<'a> {
                     }),
             }
         };
+        let only_evaluated = match &raw.predictions_of {
+            None => false,
+            Some(v) => match v.get_ref().as_str() {
+                "all" => false,
+                "evaluated" => true,
+                other => {
+                    return Err(self.err(
+                        v.span(),
+                        format!(
+                            "`predictions_of` = `{other}` is not allowed: `all` or `evaluated`"
+                        ),
+                    ));
+                }
+            },
+        };
         Ok(RecordSpec {
             predictions: raw.predictions.unwrap_or(true),
+            only_evaluated,
             flush_every: positive("flush_every", &raw.flush_every, 1)?,
             checkpoints: positive("checkpoints", &raw.checkpoints, 10)? as usize,
             evaluate_at_most: positive("evaluate_at_most", &raw.evaluate_at_most, 256)? as usize,

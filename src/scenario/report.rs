@@ -523,23 +523,25 @@ pub fn evaluate_run_dir(run_dir: &Path) -> Result<RunEvaluation, RunError> {
     };
     let scenario = super::config::parse(&run_dir.join("scenario.toml"), &overrides)?;
     let replay = scenario.replay().expect("evaluated as a replay");
-    let columns: Vec<usize> = scenario
+    // The log may hold every demon's prediction or only the evaluated demons' (`[record]
+    // predictions_of = "evaluated"`); a demon without a column reads NaN.
+    let columns: Vec<Option<usize>> = scenario
         .demons
         .iter()
-        .map(|d| {
-            log.prediction_names
-                .iter()
-                .position(|p| *p == d.name)
-                .ok_or_else(|| {
-                    RunError::Other(format!(
-                        "{}: no column `pred:{}`: the run did not record its predictions \
-                         (`[record] predictions = false`), so it cannot be evaluated from its log",
-                        log_path.display(),
-                        d.name
-                    ))
-                })
-        })
-        .collect::<Result<_, _>>()?;
+        .map(|d| log.prediction_names.iter().position(|p| *p == d.name))
+        .collect();
+    if let Some(&k) = scenario
+        .evaluated_demons()
+        .iter()
+        .find(|&&k| columns[k].is_none())
+    {
+        return Err(RunError::Other(format!(
+            "{}: no column `pred:{}`: the run did not record that demon's prediction \
+             (`[record] predictions = false`), so it cannot be evaluated from its log",
+            log_path.display(),
+            scenario.demons[k].name
+        )));
+    }
     let features = scenario.feature_function();
     let ticks = scenario.ticks;
     let evaluated = scenario.evaluated_demons();
@@ -550,7 +552,10 @@ pub fn evaluate_run_dir(run_dir: &Path) -> Result<RunEvaluation, RunError> {
     let mut x_tp1 = SparseVec::zeros(features.n());
     let preds = |row: usize| -> Vec<f64> {
         let p = log.predictions(row);
-        columns.iter().map(|&c| p[c]).collect()
+        columns
+            .iter()
+            .map(|c| c.map_or(f64::NAN, |c| p[c]))
+            .collect()
     };
     let mut predictions_t = preds(0);
     for t in 0..ticks as usize {
@@ -578,7 +583,7 @@ pub fn evaluate_run_dir(run_dir: &Path) -> Result<RunEvaluation, RunError> {
     }
     let evaluation = evaluate(&scenario, &series, ticks, scenario.control_period);
     let diverged = (0..scenario.demons.len())
-        .filter(|&k| !predictions_t[k].is_finite())
+        .filter(|&k| columns[k].is_some() && !predictions_t[k].is_finite())
         .count();
     let checks = judge(&scenario, &evaluation, diverged, None);
     Ok(RunEvaluation {

@@ -13,6 +13,7 @@
 //! the same log, byte for byte. With `realtime`, each tick is paced to the control period; a tick
 //! that overruns it is counted (the robot keeps its last command, SPEC §5).
 
+use std::borrow::Cow;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -215,17 +216,33 @@ pub fn run_with_robot(
     let mut behaviour = Behaviour::new(&scenario.behaviour, scenario.actions.len(), replay);
     let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
     let names: Vec<&str> = scenario.legend.names().collect();
-    let demon_names: Vec<&str> = scenario.demons.iter().map(|d| d.name.as_str()).collect();
-    let logged: &[&str] = if scenario.record.predictions {
-        &demon_names
-    } else {
-        &[]
-    };
+    let evaluated = scenario.evaluated_demons();
+    let logged_demons: Vec<usize> =
+        match (scenario.record.predictions, scenario.record.only_evaluated) {
+            (false, _) => Vec::new(),
+            (true, true) => evaluated.clone(),
+            (true, false) => (0..scenario.demons.len()).collect(),
+        };
+    let demon_names: Vec<&str> = logged_demons
+        .iter()
+        .map(|&k| scenario.demons[k].name.as_str())
+        .collect();
+    let logged: &[&str] = &demon_names;
+    // The logged predictions of a tick: all of them, or the evaluated demons'.
+    let all_logged = logged_demons.len() == scenario.demons.len();
+    fn pick<'a>(predictions: &'a [f64], demons: &[usize], all: bool) -> Cow<'a, [f64]> {
+        if demons.is_empty() {
+            Cow::Borrowed(&[])
+        } else if all {
+            Cow::Borrowed(predictions)
+        } else {
+            demons.iter().map(|&k| predictions[k]).collect()
+        }
+    }
     let log_path = out.join("log.csv");
     let mut log = LogWriter::create(&log_path, &names, logged, scenario.record.flush_every)?;
 
     let ticks = scenario.ticks;
-    let evaluated = scenario.evaluated_demons();
     let mut series: Vec<Series> = evaluated
         .iter()
         .map(|&k| Series::with_capacity(k, ticks as usize))
@@ -289,7 +306,7 @@ pub fn run_with_robot(
             obs_t.time,
             &obs_t.values,
             Some((action_name, mu_t)),
-            if logged.is_empty() { &[] } else { &predictions },
+            &pick(&predictions, &logged_demons, all_logged),
         )?;
         let obs_tp1 = robot
             .step(&Command::Discrete(a_t))
@@ -357,7 +374,7 @@ pub fn run_with_robot(
         obs_t.time,
         &obs_t.values,
         None,
-        if logged.is_empty() { &[] } else { &predictions },
+        &pick(&predictions, &logged_demons, all_logged),
     )?;
     log.finish()?;
     let wall_seconds = started.elapsed().as_secs_f64();

@@ -278,6 +278,9 @@ pub(crate) struct RawGenerator {
 pub(crate) struct RawRecord {
     /// Write every demon's prediction into the log (`pred:NAME` columns; default true).
     pub predictions: Option<bool>,
+    /// Whose predictions: `"all"` demons (the default) or only the `"evaluated"` ones, which is
+    /// all that `horde eval` needs and keeps the log of a large Horde small.
+    pub predictions_of: Option<Spanned<String>>,
     /// Flush the log every this many rows (default 1: every row).
     pub flush_every: Option<Spanned<i64>>,
     /// Evaluation checkpoints, evenly spaced over the run (default 10).
