@@ -174,22 +174,16 @@ impl GtdBlock {
                 continue;
             }
             let demon = &self.demons[i];
-            let z_tp1 = demon.cumulant.value(&s.signals_tp1, s.gamma_tp1);
-            if !z_tp1.is_finite() {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteSignal {
-                        what: "cumulant",
-                        value: z_tp1,
-                    },
-                };
+            let Some(z_tp1) = super::cumulant_or_fault(
+                &demon.cumulant,
+                &s.signals_tp1,
+                s.gamma_tp1,
+                &mut self.status[i],
+                s.tick,
+            ) else {
                 continue;
-            }
-            let at = |step: StepSize| match step {
-                StepSize::Constant(a) => a,
-                StepSize::PerActiveFeature(a) if s.norm_x_t > 0.0 => a / s.norm_x_t,
-                StepSize::PerActiveFeature(a) => a,
             };
+            let at = |step: StepSize| step.for_norm(s.norm_x_t);
             let (alpha, alpha_h) = (at(demon.alpha), at(demon.alpha_h));
             let delta = z_tp1 + s.gamma_tp1 * v_tp1[i] - self.v[i];
             self.delta[i] = delta;

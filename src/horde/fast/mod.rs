@@ -208,6 +208,30 @@ pub(crate) fn gamma_fault(gamma: f64) -> Option<crate::horde::Fault> {
     }
 }
 
+/// A learning demon's cumulant `Z_{t+1}`, or `None` after marking the demon diverged when the
+/// cumulant is not a finite number (a NaN reading must not reach its weights).
+pub(crate) fn cumulant_or_fault(
+    cumulant: &crate::horde::Cumulant,
+    signals_tp1: &crate::horde::Signals<'_>,
+    gamma_tp1: f64,
+    status: &mut crate::horde::DemonStatus,
+    tick: u64,
+) -> Option<f64> {
+    let z_tp1 = cumulant.value(signals_tp1, gamma_tp1);
+    if z_tp1.is_finite() {
+        Some(z_tp1)
+    } else {
+        *status = crate::horde::DemonStatus::Diverged {
+            tick,
+            fault: crate::horde::Fault::NonFiniteSignal {
+                what: "cumulant",
+                value: z_tp1,
+            },
+        };
+        None
+    }
+}
+
 /// Marks every learning demon of `status` as diverged with `fault` at `tick`.
 pub(crate) fn fault_all(
     status: &mut [crate::horde::DemonStatus],

@@ -86,17 +86,15 @@ impl Block {
             if self.status[i] != DemonStatus::Learning {
                 continue;
             }
-            let z_tp1 = self.cumulants[i].value(&s.signals_tp1, s.gamma_tp1);
-            if !z_tp1.is_finite() {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteSignal {
-                        what: "cumulant",
-                        value: z_tp1,
-                    },
-                };
+            let Some(z_tp1) = super::cumulant_or_fault(
+                &self.cumulants[i],
+                &s.signals_tp1,
+                s.gamma_tp1,
+                &mut self.status[i],
+                s.tick,
+            ) else {
                 continue;
-            }
+            };
             let delta = z_tp1 + s.gamma_tp1 * v_tp1[i] - self.v[i];
             let alpha = if self.normalised[i] && s.norm_x_t > 0.0 {
                 self.alpha[i] / s.norm_x_t

@@ -83,12 +83,20 @@ impl StepSize {
     /// The step size for feature vector `x_t`. A zero vector gets `α₀` (its update is zero anyway).
     #[inline]
     pub fn at(&self, x_t: &SparseVec) -> f64 {
+        match self {
+            StepSize::Constant(alpha) => *alpha,
+            StepSize::PerActiveFeature(_) => self.for_norm(x_t.l1_norm()),
+        }
+    }
+
+    /// The step size for a feature vector whose `‖x_t‖₁` is `norm` (computed once for many
+    /// demons).
+    #[inline]
+    pub fn for_norm(&self, norm: f64) -> f64 {
         match *self {
             StepSize::Constant(alpha) => alpha,
-            StepSize::PerActiveFeature(alpha_0) => {
-                let norm = x_t.l1_norm();
-                if norm > 0.0 { alpha_0 / norm } else { alpha_0 }
-            }
+            StepSize::PerActiveFeature(alpha_0) if norm > 0.0 => alpha_0 / norm,
+            StepSize::PerActiveFeature(alpha_0) => alpha_0,
         }
     }
 
