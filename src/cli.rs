@@ -46,6 +46,21 @@ pub enum Command {
         /// and actions; everything when omitted.
         what: Option<String>,
     },
+    /// Plot every channel of a log over a stretch of time (thesis Fig. 3.6) into a PNG.
+    PlotChannels {
+        /// A run's `log.csv` (its `robot.json` beside it gives each channel's range), or any CSV
+        /// with a `time` column.
+        log: PathBuf,
+        /// Start of the stretch, simulated seconds.
+        #[arg(long, default_value_t = 0.0)]
+        from: f64,
+        /// Length of the stretch, seconds.
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+        /// The PNG to write (default `channels.png` beside the log).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Measure the reference and the fast Horde on nexting-shaped work, in the same run.
     ///
     /// Each measurement runs in its own process so that its peak memory is its own.

@@ -68,6 +68,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval { run_dir } => eval(&run_dir, quiet),
         Command::List { what } => list(what.as_deref()),
         Command::Bench(args) => bench(&args),
+        Command::PlotChannels {
+            log,
+            from,
+            seconds,
+            out,
+        } => plot_channels(&log, from, seconds, out),
         Command::DemoLog { out, ticks, seed } => {
             std::fs::write(&out, scenario::demo::demo_log(ticks, seed))
                 .with_context(|| format!("cannot write `{}`", out.display()))?;
@@ -330,6 +336,34 @@ fn list_robot(name: &str) {
     println!("actions:");
     for (i, a) in actions.names().iter().enumerate() {
         println!("  {i:<3} {a}");
+    }
+}
+
+fn plot_channels(log: &Path, from: f64, seconds: f64, out: Option<PathBuf>) -> Result<ExitCode> {
+    use horde_twin::scenario::log::{LogData, ReadOptions};
+    let data = match LogData::read(log, &ReadOptions::default()) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("horde: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let legend = log
+        .parent()
+        .and_then(|dir| std::fs::read(dir.join("robot.json")).ok())
+        .and_then(|bytes| serde_json::from_slice::<horde_twin::scenario::RobotFile>(&bytes).ok())
+        .map(|f| f.legend);
+    let out = out.unwrap_or_else(|| log.with_file_name("channels.png"));
+    match horde_twin::scenario::plot::channels_plot(&data, legend.as_ref(), from, seconds, &out) {
+        Ok(rows) => {
+            println!("{}", out.display());
+            tracing::info!("{rows} rows plotted");
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e) => {
+            eprintln!("horde: {e}");
+            Ok(ExitCode::from(2))
+        }
     }
 }
 

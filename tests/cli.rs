@@ -537,6 +537,67 @@ fn nexting_ci_learns_on_the_simulated_critterbot() {
     );
 }
 
+/// CI's light-seeking run (SPEC §6 light seeking, thesis §6.3 and Fig. 6.8): a Greedy-GQ
+/// control demon learns off-policy from random behaviour on the simulated Critterbot, then its
+/// greedy policy drives eight episodes from the centre facing away from the lamp, and random
+/// behaviour drives the same eight. The thesis's policy reached the light in 8 of 8 runs; the
+/// scenario's checks (exit 1 if not) ask for at least 7 of 8 and for random behaviour to manage at
+/// most 3. Judged here again from `episodes.csv`, the ground-truth positions of the run.
+#[test]
+fn light_seeking_ci_learns_to_reach_the_lamp() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("light-seeking-ci");
+    let o = horde(&[
+        "run",
+        root()
+            .join("scenarios/light-seeking-ci.toml")
+            .to_str()
+            .unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let control = &summary["control"];
+    let greedy = control["greedy_successes"].as_u64().unwrap();
+    let random = control["behaviour_successes"].as_u64().unwrap();
+    println!("greedy policy {greedy} of 8, random behaviour {random} of 8");
+    assert!(greedy >= 7 && random <= 3, "{control}");
+    assert!(
+        control["greedy_mean_cumulant"].as_f64().unwrap()
+            > 2.0 * control["behaviour_mean_cumulant"].as_f64().unwrap(),
+        "the learned policy sees much more light (thesis Fig. 6.8, right): {control}"
+    );
+    // The same verdict from the recorded trajectories: the last quarter of each episode within
+    // the radius of the lamp.
+    let radius = control["radius"].as_f64().unwrap();
+    let text = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let mut distances: std::collections::BTreeMap<(String, u64), Vec<f64>> = Default::default();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        distances
+            .entry((f[0].to_owned(), f[1].parse().unwrap()))
+            .or_default()
+            .push(f[7].parse().unwrap());
+    }
+    let reached = |policy: &str| {
+        distances
+            .iter()
+            .filter(|((p, _), d)| {
+                p == policy
+                    && d[d.len() - d.len().div_ceil(4)..]
+                        .iter()
+                        .all(|&x| x <= radius)
+            })
+            .count() as u64
+    };
+    assert_eq!(reached("greedy"), greedy);
+    assert_eq!(reached("behaviour"), random);
+    assert!(out.join("control.png").is_file());
+}
+
 #[test]
 fn an_output_directory_with_files_is_refused() {
     let tmp = tempfile::tempdir().unwrap();

@@ -103,7 +103,8 @@ impl Demon {
     pub fn ude(&self) -> Option<f64> {
         self.ude.as_ref().map(Ude::value)
     }
-    fn is_learning(&self) -> bool {
+    /// Whether it is still learning (it has not diverged or been frozen).
+    pub fn is_learning(&self) -> bool {
         self.status == DemonStatus::Learning
     }
 }
@@ -148,6 +149,8 @@ pub struct DemonSet {
     parallel: bool,
     /// One more than the largest channel index any question reads.
     channels_needed: usize,
+    /// The next step starts a new episode: every demon's `γ_t` is 0.
+    episode_start: bool,
 }
 
 const _: () = {
@@ -169,7 +172,17 @@ impl DemonSet {
             tick: 0,
             parallel: true,
             channels_needed: 0,
+            episode_start: false,
         }
+    }
+
+    /// Starts a new episode: the next [`step`](Self::step)'s `x_t` begins a stream unrelated
+    /// to the last one (another pass over a training set, a robot put down elsewhere). That
+    /// step uses `γ_t = 0` for every demon, which is how the learners start an episode: each
+    /// trace restarts at `e = ρ_t x_t` and nothing learned before is credited to the new
+    /// stream (see [`learners`](super::learners)). The weights are kept.
+    pub fn start_episode(&mut self) {
+        self.episode_start = true;
     }
 
     /// Updates demons one by one instead of in parallel (same results, bit for bit).
@@ -428,9 +441,14 @@ impl DemonSet {
             features: step.x_tp1,
             predictions: &predictions_tp1,
         };
+        let episode_start = std::mem::take(&mut self.episode_start);
         let shared: Vec<Shared> = self.map_demons(|_, d| {
             let q = &d.question;
-            let gamma_t = q.termination.gamma(&signals_t);
+            let gamma_t = if episode_start {
+                0.0
+            } else {
+                q.termination.gamma(&signals_t)
+            };
             let gamma_tp1 = q.termination.gamma(&signals_tp1);
             let z_tp1 = q.cumulant.value(&signals_tp1, gamma_tp1);
             let pi_t = self.target_probabilities(&q.policy, step.x_t, &x_t_actions);

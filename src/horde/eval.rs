@@ -224,6 +224,162 @@ pub fn best_static_weights(
     Ok(w.iter().copied().collect())
 }
 
+/// Feature vectors of a long stream stored compactly, row after row (compressed sparse rows),
+/// for offline least squares over runs too long to keep as [`SparseVec`]s: 4 bytes per active
+/// binary feature, 8 for a real-valued one.
+#[derive(Clone, Debug, Default)]
+pub struct FeatureRows {
+    n: usize,
+    offsets: Vec<usize>,
+    indices: Vec<u32>,
+    /// The values, once some row holds a feature other than 1.
+    values: Option<Vec<f32>>,
+}
+
+impl FeatureRows {
+    /// No rows yet, of `n` features each.
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            offsets: vec![0],
+            ..Self::default()
+        }
+    }
+
+    /// Appends `x` as the next row. Errors: `x` has another length.
+    pub fn push(&mut self, x: &SparseVec) -> Result<(), HordeError> {
+        if x.len() != self.n {
+            return Err(HordeError::DimensionMismatch(format!(
+                "feature rows of length {} cannot take a row of length {}",
+                self.n,
+                x.len()
+            )));
+        }
+        if self.values.is_none() && x.values().iter().any(|&v| v != 1.0) {
+            self.values = Some(vec![1.0; self.indices.len()]);
+        }
+        self.indices.extend_from_slice(x.indices());
+        if let Some(values) = &mut self.values {
+            values.extend(x.values().iter().map(|&v| v as f32));
+        }
+        self.offsets.push(self.indices.len());
+        Ok(())
+    }
+
+    /// The number of rows.
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// True when there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The number of features of each row.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    fn row(&self, t: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let range = self.offsets[t]..self.offsets[t + 1];
+        let values = self.values.as_ref().map(|v| &v[range.clone()]);
+        self.indices[range]
+            .iter()
+            .enumerate()
+            .map(move |(k, &j)| (j as usize, values.map_or(1.0, |v| f64::from(v[k]))))
+    }
+
+    /// `x_tᵀw`.
+    pub fn dot(&self, t: usize, w: &[f64]) -> f64 {
+        self.row(t).map(|(j, x_j)| x_j * w[j]).sum()
+    }
+}
+
+/// The best static weights `w* = argmin_w Σ_{t<T} (x_tᵀw − G_t)² + ridge·‖w‖²` of the first
+/// `T = g.len()` rows, by conjugate gradients on the normal equations (CGLS: `Xᵀ(Xw − g) +
+/// ridge·w = 0`, never forming `XᵀX`), for problems too large for [`best_static_weights`]:
+/// each iteration costs two passes over the active features. Stops when the gradient's norm has
+/// fallen by `tolerance` relative to its start, or after `max_iterations`; returns the weights
+/// and the iterations used. From `w = 0` CGLS converges to the least-norm solution as `ridge → 0`.
+///
+/// Errors: more returns than rows, a negative or non-finite ridge or tolerance.
+pub fn best_static_weights_cg(
+    rows: &FeatureRows,
+    g: &[f64],
+    ridge: f64,
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<(Vec<f64>, usize), HordeError> {
+    if g.len() > rows.len() {
+        return Err(HordeError::DimensionMismatch(format!(
+            "best_static_weights_cg: {} returns but {} rows",
+            g.len(),
+            rows.len()
+        )));
+    }
+    for (name, v) in [("ridge", ridge), ("tolerance", tolerance)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(HordeError::InvalidParameter {
+                name: if name == "ridge" {
+                    "ridge"
+                } else {
+                    "tolerance"
+                },
+                value: v,
+                allowed: "it must be finite and ≥ 0",
+            });
+        }
+    }
+    let n = rows.n();
+    let t_max = g.len();
+    // X v for the first T rows, and Xᵀ r.
+    let x_times = |v: &[f64]| -> Vec<f64> { (0..t_max).map(|t| rows.dot(t, v)).collect() };
+    let x_transpose_times = |r: &[f64]| -> Vec<f64> {
+        let mut out = vec![0.0; n];
+        for (t, &r_t) in r.iter().enumerate() {
+            for (j, x_j) in rows.row(t) {
+                out[j] += x_j * r_t;
+            }
+        }
+        out
+    };
+    let norm2 = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
+    let mut w = vec![0.0; n];
+    let mut r = g.to_vec();
+    let mut s = x_transpose_times(&r);
+    let mut p = s.clone();
+    let mut gamma = norm2(&s);
+    let gamma_0 = gamma;
+    let mut iterations = 0;
+    while iterations < max_iterations && gamma > (tolerance * tolerance) * gamma_0 && gamma > 0.0 {
+        iterations += 1;
+        let q = x_times(&p);
+        let delta = norm2(&q) + ridge * norm2(&p);
+        if delta <= 0.0 {
+            break;
+        }
+        let alpha = gamma / delta;
+        for (w_j, p_j) in w.iter_mut().zip(&p) {
+            *w_j += alpha * p_j;
+        }
+        for (r_t, q_t) in r.iter_mut().zip(&q) {
+            *r_t -= alpha * q_t;
+        }
+        s = x_transpose_times(&r);
+        for (s_j, w_j) in s.iter_mut().zip(&w) {
+            *s_j -= ridge * w_j;
+        }
+        let gamma_new = norm2(&s);
+        let beta = gamma_new / gamma;
+        for (p_j, s_j) in p.iter_mut().zip(&s) {
+            *p_j = s_j + beta * *p_j;
+        }
+        gamma = gamma_new;
+    }
+    Ok((w, iterations))
+}
+
 fn check_rel_tolerance(rel_tolerance: f64) -> Result<(), HordeError> {
     if (0.0..1.0).contains(&rel_tolerance) {
         Ok(())
@@ -272,6 +428,64 @@ pub fn mean_subtracted(z: &[f64]) -> Vec<f64> {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// CGLS on compact rows finds the same least-squares weights as the exact pseudo-inverse,
+    /// with binary and with real-valued rows.
+    #[test]
+    fn conjugate_gradients_agree_with_the_exact_best_static_weights() {
+        let n = 12;
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        for real in [false, true] {
+            let mut rows = Vec::new();
+            let mut g = Vec::new();
+            for t in 0..300 {
+                let mut pairs: Vec<(usize, f64)> = vec![(0, 1.0)];
+                for _ in 0..3 {
+                    let j = 1 + next() % (n - 1);
+                    if pairs.iter().all(|p| p.0 != j) {
+                        let v = if real {
+                            0.5 + (next() % 100) as f64 / 50.0
+                        } else {
+                            1.0
+                        };
+                        pairs.push((j, v));
+                    }
+                }
+                pairs.sort_by_key(|p| p.0);
+                let x = SparseVec::from_pairs(n, pairs).unwrap();
+                g.push(
+                    x.iter().map(|(j, v)| v * (j as f64 - 4.0)).sum::<f64>() + (t % 5) as f64 * 0.1,
+                );
+                rows.push(x);
+            }
+            let exact = best_static_weights(&rows, &g, 1e-12).unwrap();
+            let mut compact = FeatureRows::new(n);
+            for x in &rows {
+                compact.push(x).unwrap();
+            }
+            let (w, iterations) = best_static_weights_cg(&compact, &g, 0.0, 1e-12, 500).unwrap();
+            assert!(iterations <= 500);
+            let err = |w: &[f64]| -> f64 {
+                rows.iter()
+                    .zip(&g)
+                    .map(|(x, g)| (x.dot(w) - g).powi(2))
+                    .sum()
+            };
+            assert!(
+                (err(&w) - err(&exact)).abs() <= 1e-6 * err(&exact).max(1.0),
+                "{real}"
+            );
+            for (t, x) in rows.iter().enumerate() {
+                assert!((compact.dot(t, &w) - x.dot(&w)).abs() < 1e-4);
+            }
+        }
+    }
 
     #[test]
     fn returns_follow_the_recursion_backwards() {

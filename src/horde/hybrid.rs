@@ -11,7 +11,7 @@ use super::demon_set::check_demon;
 use super::fast::FastHorde;
 use super::{
     Cumulant, DemonId, DemonSet, DemonStatus, HordeError, LearnerKind, LearnerParams, Question,
-    RupeeVec, StateActionLayout, Step, StepSize, TargetPolicy, Ude,
+    RupeeVec, SparseVec, StateActionLayout, Step, StepSize, TargetPolicy, Ude,
 };
 
 /// A demon as added, before placement.
@@ -223,12 +223,19 @@ impl Horde {
         Ok(())
     }
 
-    /// Learns from one tick of the stream (contiguous: each `x_t` is the previous `x_tp1`).
-    pub fn step(&mut self, step: &Step<'_>) -> Result<(), HordeError> {
+    /// Places the demons now, if the first step has not yet done it.
+    fn ensure_placed(&mut self) -> Result<(), HordeError> {
         if !self.started {
             self.place()?;
             self.started = true;
         }
+        Ok(())
+    }
+
+    /// Learns from one tick of the stream (contiguous: each `x_t` is the previous `x_tp1`,
+    /// unless [`start_episode`](Self::start_episode) came in between).
+    pub fn step(&mut self, step: &Step<'_>) -> Result<(), HordeError> {
+        self.ensure_placed()?;
         if !self.fast.is_empty() {
             self.fast.step(step)?;
         }
@@ -236,6 +243,56 @@ impl Horde {
             self.reference.step(step)?;
         }
         Ok(())
+    }
+
+    /// Starts a new episode: the next step's `x_t` need not follow the last step's `x_tp1`
+    /// (another pass over a training set), and every demon starts it with `γ_t = 0`
+    /// ([`DemonSet::start_episode`]). Only the reference path has episodes: call
+    /// [`set_fast(false)`](Self::set_fast) before the first step of a Horde that needs them;
+    /// with demons on the fast path this is an error and nothing changes.
+    pub fn start_episode(&mut self) -> Result<(), HordeError> {
+        self.ensure_placed()?;
+        if !self.fast.is_empty() {
+            return Err(HordeError::InvalidDemon {
+                name: self.fast.name(DemonId(0)).to_owned(),
+                message: "demons on the fast path learn one contiguous stream: a Horde that \
+                          starts episodes must be built with `set_fast(false)`"
+                    .into(),
+            });
+        }
+        self.reference.start_episode();
+        Ok(())
+    }
+
+    /// The greedy action of control demon `id` (learned by Greedy-GQ(λ)) in the state with
+    /// features `x`: `argmax_a q̂(x, a)`, the lowest index among ties. Errors: `id` is not a
+    /// control demon, or it has diverged (it has no greedy policy then).
+    pub fn greedy_action(&mut self, id: DemonId, x: &SparseVec) -> Result<usize, HordeError> {
+        self.ensure_placed()?;
+        let spec = self
+            .specs
+            .get(id.0)
+            .ok_or_else(|| HordeError::UnknownDemon(format!("#{}", id.0)))?;
+        if spec.kind != LearnerKind::GreedyGq {
+            return Err(HordeError::InvalidDemon {
+                name: spec.name.clone(),
+                message: format!(
+                    "only a control demon (Greedy-GQ(λ)) has a greedy policy; this one is learned \
+                     by {}",
+                    spec.kind.paper_name()
+                ),
+            });
+        }
+        let Some(Place::Reference(local)) = self.places.get(id.0).copied() else {
+            unreachable!("control demons are placed in the reference set")
+        };
+        if !self.reference.demon(local).is_learning() {
+            return Err(HordeError::InvalidDemon {
+                name: spec.name.clone(),
+                message: "the control demon has diverged: it has no greedy policy".into(),
+            });
+        }
+        Ok(self.reference.greedy_action(local, x))
     }
 
     /// Number of demons.

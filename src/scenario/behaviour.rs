@@ -49,6 +49,12 @@ pub enum BehaviourSpec {
         repeat: bool,
     },
     WallFollower(WallFollower),
+    /// The greedy policy of control demon `demon` (its index in the scenario), with a uniformly
+    /// random action instead with probability `epsilon`.
+    Greedy {
+        demon: usize,
+        epsilon: f64,
+    },
 }
 
 /// A behaviour while it runs.
@@ -71,8 +77,16 @@ impl<'a> Behaviour<'a> {
         }
     }
 
-    /// The action for tick `tick` from observation `obs`, and its probability under μ.
-    pub fn choose(&mut self, tick: u64, obs: &Observation, rng: &mut ChaCha8Rng) -> (usize, f64) {
+    /// The action for tick `tick` from observation `obs`, and its probability under μ. A
+    /// [`BehaviourSpec::Greedy`] behaviour is told its control demon's greedy action in
+    /// `greedy` (the others ignore it).
+    pub fn choose(
+        &mut self,
+        tick: u64,
+        obs: &Observation,
+        greedy: Option<usize>,
+        rng: &mut ChaCha8Rng,
+    ) -> (usize, f64) {
         let chosen = match &self.spec {
             BehaviourSpec::Recorded => {
                 let replay = self
@@ -125,23 +139,38 @@ impl<'a> Behaviour<'a> {
                 } else {
                     w.forward
                 };
-                let uniform = w.epsilon / self.n_actions as f64;
-                let a = if rng.random::<f64>() < w.epsilon {
-                    rng.random_range(0..self.n_actions)
-                } else {
-                    rule
-                };
-                let mu = if a == rule {
-                    1.0 - w.epsilon + uniform
-                } else {
-                    uniform
-                };
-                (a, mu)
+                epsilon_greedy(rule, w.epsilon, self.n_actions, rng)
+            }
+            BehaviourSpec::Greedy { epsilon, .. } => {
+                let rule = greedy.expect("a greedy behaviour is told its demon's greedy action");
+                epsilon_greedy(rule, *epsilon, self.n_actions, rng)
             }
         };
         self.previous = Some(chosen.0);
         chosen
     }
+}
+
+/// `rule`, or with probability `epsilon` a uniformly random one of `n_actions` actions, and
+/// the probability of the action picked.
+fn epsilon_greedy(
+    rule: usize,
+    epsilon: f64,
+    n_actions: usize,
+    rng: &mut ChaCha8Rng,
+) -> (usize, f64) {
+    let uniform = epsilon / n_actions as f64;
+    let a = if rng.random::<f64>() < epsilon {
+        rng.random_range(0..n_actions)
+    } else {
+        rule
+    };
+    let mu = if a == rule {
+        1.0 - epsilon + uniform
+    } else {
+        uniform
+    };
+    (a, mu)
 }
 
 #[cfg(test)]
@@ -161,13 +190,13 @@ mod tests {
         };
         let mut b = Behaviour::new(&spec, 3, None);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let (first, mu) = b.choose(0, &obs(vec![]), &mut rng);
+        let (first, mu) = b.choose(0, &obs(vec![]), None, &mut rng);
         assert!(first < 3);
         assert_eq!(mu, 1.0 / 3.0);
         let mut previous = first;
         let mut repeats = 0;
         for t in 1..3000 {
-            let (a, mu) = b.choose(t, &obs(vec![]), &mut rng);
+            let (a, mu) = b.choose(t, &obs(vec![]), None, &mut rng);
             if a == previous {
                 repeats += 1;
                 assert!((mu - (0.5 + 0.5 / 3.0)).abs() < 1e-12);
@@ -190,7 +219,7 @@ mod tests {
         let mut b = Behaviour::new(&spec, 3, None);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let got: Vec<usize> = (0..6)
-            .map(|t| b.choose(t, &obs(vec![]), &mut rng).0)
+            .map(|t| b.choose(t, &obs(vec![]), None, &mut rng).0)
             .collect();
         assert_eq!(got, [2, 2, 0, 2, 2, 0]);
         let spec = BehaviourSpec::Scripted {
@@ -199,7 +228,7 @@ mod tests {
         };
         let mut b = Behaviour::new(&spec, 3, None);
         let got: Vec<usize> = (0..6)
-            .map(|t| b.choose(t, &obs(vec![]), &mut rng).0)
+            .map(|t| b.choose(t, &obs(vec![]), None, &mut rng).0)
             .collect();
         assert_eq!(got, [2, 2, 0, 0, 0, 0]);
     }
@@ -220,7 +249,7 @@ mod tests {
         };
         let mut b = Behaviour::new(&BehaviourSpec::WallFollower(w), 4, None);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let mut pick = |f: f64, s: f64| b.choose(0, &obs(vec![f, s]), &mut rng);
+        let mut pick = |f: f64, s: f64| b.choose(0, &obs(vec![f, s]), None, &mut rng);
         assert_eq!(pick(250.0, 100.0), (1, 1.0));
         assert_eq!(pick(10.0, 160.0), (3, 1.0));
         assert_eq!(pick(10.0, 10.0), (2, 1.0));

@@ -75,6 +75,8 @@ pub enum WorldEvent {
     AddLoad,
     RemoveLoad,
     ChangeFloor(String),
+    /// A fully charged battery is put in.
+    ReplaceBattery,
 }
 
 /// What happens at a scheduled tick.
@@ -102,6 +104,8 @@ pub struct RecordSpec {
     pub checkpoints: usize,
     pub evaluate_at_most: usize,
     pub plots: bool,
+    /// The demon compared with its best static weights (thesis Fig. 5.3).
+    pub best_static: Option<usize>,
 }
 
 /// `[checks]`, resolved: each is judged on the last checkpoint.
@@ -111,6 +115,10 @@ pub struct Checks {
     pub mean_nmse_at_most: Option<f64>,
     pub diverged_at_most: Option<usize>,
     pub ticks_per_second_at_least: Option<f64>,
+    /// `[control_test]`: at least this many greedy-policy episodes reach the goal.
+    pub control_successes_at_least: Option<usize>,
+    /// `[control_test]`: at most this many behaviour episodes reach the goal.
+    pub behaviour_successes_at_most: Option<usize>,
 }
 
 /// A validated scenario: everything the runner needs, with every name resolved.
@@ -139,6 +147,39 @@ pub struct Scenario {
     pub record: RecordSpec,
     pub events: Vec<ScheduledEvent>,
     pub checks: Checks,
+    /// Passes over the stream (`[training]`; 1: learn online only).
+    pub training_passes: u32,
+    pub control_test: Option<ControlTest>,
+}
+
+/// The landmarks of the simulated world that a `[control_test]` may aim for.
+pub const LANDMARKS: [&str; 3] = ["lamp", "dock", "centre"];
+
+/// `[control_test]`, resolved: after training, `episodes` episodes of `ticks` ticks from
+/// `start` under the greedy policy of control demon `demon`, and as many under the behaviour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlTest {
+    /// The control demon's index.
+    pub demon: usize,
+    pub episodes: usize,
+    pub ticks: u64,
+    /// A landmark of [`LANDMARKS`].
+    pub goal: String,
+    pub radius: f64,
+    /// The start position, m; `None`: the centre of the pen.
+    pub start: Option<[f64; 2]>,
+    pub heading_spread_deg: f64,
+    pub compare_behaviour: bool,
+    /// `(action, ticks)` of rest before each episode.
+    pub rest: Option<(usize, u64)>,
+}
+
+/// The actions of a simulated robot spec.
+fn self_actions(robot: &RobotSpec) -> ActionSet {
+    match robot {
+        RobotSpec::Simulated { actions, .. } => actions.clone(),
+        RobotSpec::Replay(r) => r.actions.clone(),
+    }
 }
 
 impl Scenario {
@@ -159,21 +200,33 @@ impl Scenario {
             .expect("the feature spec was built during validation")
     }
 
-    /// A fresh Horde with every demon (valid: it was built once during validation).
+    /// A fresh Horde with every demon (valid: it was built once during validation). With more
+    /// than one training pass every demon learns on the reference path, which has episodes
+    /// ([`Horde::start_episode`]).
     pub fn build_horde(&self, n_features: usize) -> Horde {
-        build_horde(&self.demons, n_features, self.actions.len())
+        let mut horde = build_horde(&self.demons, n_features, self.actions.len())
             .map_err(|(_, e)| e)
-            .expect("the Horde was built during validation")
+            .expect("the Horde was built during validation");
+        if self.training_passes > 1 {
+            horde.set_fast(false);
+        }
+        horde
     }
 
-    /// The demons that are evaluated (at most `record.evaluate_at_most`, evenly spaced).
+    /// The demons that are evaluated (at most `record.evaluate_at_most`, evenly spaced): those
+    /// whose target policy is the behaviour, the only ones whose returns the run itself samples
+    /// (an off-policy demon's question is about another policy: thesis §8.4.1 measures those on
+    /// on-policy excursions).
     pub fn evaluated_demons(&self) -> Vec<usize> {
-        let n = self.demons.len();
+        let on_policy: Vec<usize> = (0..self.demons.len())
+            .filter(|&k| matches!(self.demons[k].question.policy, TargetPolicy::Behaviour))
+            .collect();
+        let n = on_policy.len();
         let k = self.record.evaluate_at_most.min(n);
         if k == n {
-            return (0..n).collect();
+            return on_policy;
         }
-        let mut picked: Vec<usize> = (0..k).map(|i| i * n / k).collect();
+        let mut picked: Vec<usize> = (0..k).map(|i| on_policy[i * n / k]).collect();
         picked.dedup();
         picked
     }
@@ -492,7 +545,44 @@ impl<'a> Validator<'a> {
             return Err(self.err(spans[k].clone(), format!("invalid demon: {e}")));
         }
 
-        let record = self.record(&raw.record)?;
+        let mut behaviour = behaviour;
+        if let BehaviourSpec::Greedy { demon, .. } = &mut behaviour {
+            let name = raw
+                .behaviour
+                .as_ref()
+                .and_then(|b| b.get_ref().demon.as_ref())
+                .expect("a greedy behaviour names its demon");
+            *demon = self.control_demon(name, &demons)?;
+        }
+        let training_passes = self.training(raw.training.as_ref())?;
+        let control_test = match &raw.control_test {
+            Some(t) => Some(self.control_test(t, &demons, &robot_spec)?),
+            None => None,
+        };
+
+        let mut record = self.record(&raw.record)?;
+        if let Some(name) = &raw.record.best_static {
+            let k = demons
+                .iter()
+                .position(|d| &d.name == name.get_ref())
+                .ok_or_else(|| {
+                    self.err(
+                        name.span(),
+                        format!(
+                            "`best_static` names no demon of this scenario: `{}`",
+                            name.get_ref()
+                        ),
+                    )
+                })?;
+            if demons[k].kind.uses_state_action_features() {
+                return Err(self.err(
+                    name.span(),
+                    "`best_static` fits state features to a demon's returns: it needs a \
+                     prediction demon, not a GQ(λ) one",
+                ));
+            }
+            record.best_static = Some(k);
+        }
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
         let checks = self.checks(&raw.checks)?;
 
@@ -528,6 +618,149 @@ impl<'a> Validator<'a> {
             record,
             events,
             checks,
+            training_passes,
+            control_test,
+        })
+    }
+
+    /// The index of control demon `name` (one learned by Greedy-GQ(λ)).
+    fn control_demon(&self, name: &Spanned<String>, demons: &[DemonSpec]) -> Result2<usize> {
+        let controls: Vec<&str> = demons
+            .iter()
+            .filter(|d| d.kind == LearnerKind::GreedyGq)
+            .map(|d| d.name.as_str())
+            .collect();
+        let allowed = if controls.is_empty() {
+            "this scenario declares none (a control demon has `learner = \"greedy_gq\"`)".to_owned()
+        } else {
+            format!("its control demons are `{}`", controls.join("`, `"))
+        };
+        match demons.iter().position(|d| &d.name == name.get_ref()) {
+            Some(k) if demons[k].kind == LearnerKind::GreedyGq => Ok(k),
+            Some(_) => Err(self.err(
+                name.span(),
+                format!(
+                    "demon `{}` is not a control demon (learned by Greedy-GQ(λ)): {allowed}",
+                    name.get_ref()
+                ),
+            )),
+            None => Err(self.err(
+                name.span(),
+                format!("no demon `{}` is declared: {allowed}", name.get_ref()),
+            )),
+        }
+    }
+
+    /// `[training]`: the number of passes over the stream (default 1).
+    fn training(&self, raw: Option<&Spanned<RawTraining>>) -> Result2<u32> {
+        let Some(passes) = raw.and_then(|t| t.get_ref().passes.as_ref()) else {
+            return Ok(1);
+        };
+        match u32::try_from(*passes.get_ref()) {
+            Ok(p) if (1..=100).contains(&p) => Ok(p),
+            _ => Err(self.err(
+                passes.span(),
+                format!(
+                    "`passes` = {} is not allowed: it is a number of passes over the run's \
+                     stream, 1 to 100",
+                    passes.get_ref()
+                ),
+            )),
+        }
+    }
+
+    /// `[control_test]`, resolved against the demons and the robot.
+    fn control_test(
+        &self,
+        raw: &Spanned<RawControlTest>,
+        demons: &[DemonSpec],
+        robot: &RobotSpec,
+    ) -> Result2<ControlTest> {
+        let t = raw.get_ref();
+        if !matches!(robot, RobotSpec::Simulated { .. }) {
+            return Err(self.err(
+                raw.span(),
+                "`[control_test]` puts a simulated robot at its start pose for each episode: it \
+                 needs a simulated `[robot]` (`critterbot`), not a replay",
+            ));
+        }
+        let demon = self.control_demon(&t.demon, demons)?;
+        let positive = |key: &str, v: &Spanned<i64>, max: i64| -> Result2<u64> {
+            let x = *v.get_ref();
+            if (1..=max).contains(&x) {
+                Ok(x as u64)
+            } else {
+                Err(self.err(
+                    v.span(),
+                    format!("`{key}` = {x} is not allowed: it must be 1 to {max}"),
+                ))
+            }
+        };
+        let episodes = positive("episodes", &t.episodes, 1000)? as usize;
+        let ticks = positive("ticks", &t.ticks, 1_000_000)?;
+        let goal = t.goal.get_ref().clone();
+        if !LANDMARKS.contains(&goal.as_str()) {
+            return Err(self.err(
+                t.goal.span(),
+                format!(
+                    "unknown goal `{goal}`: allowed landmarks are `{}`",
+                    LANDMARKS.join("`, `")
+                ),
+            ));
+        }
+        let radius = *t.radius.get_ref();
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(self.err(
+                t.radius.span(),
+                format!("`radius` = {radius} is not allowed: a distance in m, > 0"),
+            ));
+        }
+        let start = match &t.start {
+            Some(s) => {
+                let [x, y] = *s.get_ref();
+                if !(x.is_finite() && y.is_finite()) {
+                    return Err(self.err(s.span(), "`start` must be two finite numbers [x, y], m"));
+                }
+                Some([x, y])
+            }
+            None => None,
+        };
+        let heading_spread_deg = match &t.heading_spread_deg {
+            Some(v) if v.get_ref().is_finite() && (0.0..=360.0).contains(v.get_ref()) => {
+                *v.get_ref()
+            }
+            Some(v) => {
+                return Err(self.err(
+                    v.span(),
+                    format!(
+                        "`heading_spread_deg` = {} is not allowed: degrees, 0 to 360",
+                        v.get_ref()
+                    ),
+                ));
+            }
+            None => 60.0,
+        };
+        let rest = match &t.rest {
+            Some(r) => {
+                let r = r.get_ref();
+                let actions = &self_actions(robot);
+                Some((
+                    self.action(&r.action, actions)?,
+                    positive("ticks", &r.ticks, 1_000_000)?,
+                ))
+            }
+            None => None,
+        };
+        Ok(ControlTest {
+            demon,
+            episodes,
+            ticks,
+            rest,
+            goal,
+            radius,
+            start,
+            heading_spread_deg,
+            compare_behaviour: t.compare_behaviour.unwrap_or(true),
         })
     }
 
@@ -596,6 +829,34 @@ impl<'a> Validator<'a> {
                     SimulatedKind::Critterbot => (critterbot_legend(), critterbot_actions(), 0.1),
                     SimulatedKind::Create => (create_legend(), create_actions(), 0.03),
                 };
+                let actions = match (&r.action_set, sim) {
+                    (None, _) => actions,
+                    (Some(set), SimulatedKind::Critterbot) => match set.get_ref().as_str() {
+                        "nexting" => critterbot_actions(),
+                        "light-seeking" => crate::robot::critterbot_light_seeking_actions(),
+                        "xytheta" => crate::robot::critterbot_xytheta_actions(),
+                        other => {
+                            return Err(self.err(
+                                set.span(),
+                                format!(
+                                    "unknown `action_set` `{other}`: the Critterbot's are \
+                                     `nexting` (7 voltage actions, the default), `light-seeking` \
+                                     (27 wheel-velocity actions) and `xytheta`"
+                                ),
+                            ));
+                        }
+                    },
+                    (Some(set), other) => {
+                        return Err(self.err(
+                            set.span(),
+                            format!(
+                                "`action_set` applies to the simulated Critterbot only; the {} \
+                                 has one action set",
+                                other.name()
+                            ),
+                        ));
+                    }
+                };
                 let period = match control_period {
                     Some(p) => {
                         let v = *p.get_ref();
@@ -617,6 +878,7 @@ impl<'a> Validator<'a> {
                     RobotSpec::Simulated {
                         kind: sim,
                         control_period: period,
+                        actions: actions.clone(),
                     },
                     legend,
                     actions,
@@ -624,6 +886,13 @@ impl<'a> Validator<'a> {
                 ))
             }
             None => {
+                if let Some(set) = &r.action_set {
+                    return Err(self.err(
+                        set.span(),
+                        "`action_set` applies to a simulated Critterbot: a replay's actions are \
+                         those of its log (`actions = [...]` names them)",
+                    ));
+                }
                 let Some(log) = &r.log else {
                     return Err(self.err(
                         raw.span(),
@@ -1231,12 +1500,15 @@ impl<'a> Validator<'a> {
                 })
             }
             "greedy" => {
-                return Err(self.err(
-                    b.kind.span(),
-                    "behaviour `greedy` (follow a control demon's greedy policy) is not supported \
-                     yet: the Horde does not expose a control demon's greedy action; allowed now: \
-                     `constant`, `random`, `scripted`, `wall_follower`",
-                ));
+                // The demon is resolved once the demons are known (`resolve_greedy`).
+                b.demon.as_ref().ok_or_else(|| missing("demon"))?;
+                BehaviourSpec::Greedy {
+                    demon: usize::MAX,
+                    epsilon: match &b.epsilon {
+                        Some(e) => self.probability("epsilon", e, false)?,
+                        None => 0.0,
+                    },
+                }
             }
             _ => unreachable!("kinds are checked above"),
         })
@@ -1933,6 +2205,7 @@ impl<'a> Validator<'a> {
             checkpoints: positive("checkpoints", &raw.checkpoints, 10)? as usize,
             evaluate_at_most: positive("evaluate_at_most", &raw.evaluate_at_most, 256)? as usize,
             plots: raw.plots.unwrap_or(true),
+            best_static: None,
         })
     }
 
@@ -1983,6 +2256,7 @@ impl<'a> Validator<'a> {
                 "lamp_on" => Some(WorldEvent::LampOn),
                 "add_load" => Some(WorldEvent::AddLoad),
                 "remove_load" => Some(WorldEvent::RemoveLoad),
+                "replace_battery" => Some(WorldEvent::ReplaceBattery),
                 "change_floor" => {
                     let floor = ev.floor.as_ref().ok_or_else(|| {
                         self.err(
@@ -2006,7 +2280,8 @@ impl<'a> Validator<'a> {
                         ev.event.span(),
                         format!(
                             "unknown event `{other}`: allowed: `negate_weights`, and in simulation \
-                             `lamp_off`, `lamp_on`, `add_load`, `remove_load`, `change_floor`"
+                             `lamp_off`, `lamp_on`, `add_load`, `remove_load`, `change_floor`, \
+                             `replace_battery`"
                         ),
                     ));
                 }
@@ -2050,6 +2325,17 @@ impl<'a> Validator<'a> {
                 )),
             }
         };
+        let count = |key: &str, v: &Option<Spanned<i64>>| -> Result2<Option<usize>> {
+            match v {
+                None => Ok(None),
+                Some(v) => usize::try_from(*v.get_ref()).map(Some).map_err(|_| {
+                    self.err(
+                        v.span(),
+                        format!("`{key}` = {} is not allowed: it must be ≥ 0", v.get_ref()),
+                    )
+                }),
+            }
+        };
         Ok(Checks {
             median_nmse_at_most: non_negative("median_nmse_at_most", &raw.median_nmse_at_most)?,
             mean_nmse_at_most: non_negative("mean_nmse_at_most", &raw.mean_nmse_at_most)?,
@@ -2057,18 +2343,15 @@ impl<'a> Validator<'a> {
                 "ticks_per_second_at_least",
                 &raw.ticks_per_second_at_least,
             )?,
-            diverged_at_most: match &raw.diverged_at_most {
-                None => None,
-                Some(v) => Some(usize::try_from(*v.get_ref()).map_err(|_| {
-                    self.err(
-                        v.span(),
-                        format!(
-                            "`diverged_at_most` = {} is not allowed: it must be ≥ 0",
-                            v.get_ref()
-                        ),
-                    )
-                })?),
-            },
+            diverged_at_most: count("diverged_at_most", &raw.diverged_at_most)?,
+            control_successes_at_least: count(
+                "control_successes_at_least",
+                &raw.control_successes_at_least,
+            )?,
+            behaviour_successes_at_most: count(
+                "behaviour_successes_at_most",
+                &raw.behaviour_successes_at_most,
+            )?,
         })
     }
 }

@@ -11,8 +11,9 @@
 
 mod behaviour;
 mod config;
+mod control;
 mod error;
-mod plot;
+pub mod plot;
 mod robots;
 mod runner;
 mod schema;
@@ -23,9 +24,10 @@ pub mod report;
 
 pub use behaviour::{Behaviour, BehaviourSpec, WallFollower};
 pub use config::{
-    Checks, DemonSpec, EventKind, Overrides, PredictionInput, RecordSpec, RobotFile, Scenario,
-    ScheduledEvent, WorldEvent, parse, parse_reader, parse_str,
+    Checks, ControlTest, DemonSpec, EventKind, Overrides, PredictionInput, RecordSpec, RobotFile,
+    Scenario, ScheduledEvent, WorldEvent, parse, parse_reader, parse_str,
 };
+pub use control::{ControlSummary, EpisodeReport};
 pub use error::{RunError, ScenarioError};
 pub use robots::{
     LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SimulatedKind, build_robot,

@@ -28,7 +28,7 @@ const WIDTH: u32 = 960;
 const HEIGHT: u32 = 540;
 
 /// The colours of the individual demons' curves.
-const PALETTE: [RGBColor; 4] = [
+pub(crate) const PALETTE: [RGBColor; 4] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -58,12 +58,12 @@ pub fn write_plots(
     predictions_plot(series, scenario, &out.join("predictions.png"))
 }
 
-/// A line to draw: its points, colour, width and legend.
-struct Curve {
-    points: Vec<(f64, f64)>,
-    color: RGBColor,
-    width: u32,
-    label: String,
+/// A line to draw: its points, colour, width and legend (no legend line when empty).
+pub(crate) struct Curve {
+    pub points: Vec<(f64, f64)>,
+    pub color: RGBColor,
+    pub width: u32,
+    pub label: String,
 }
 
 /// Text placed after plotters is done with the buffer.
@@ -86,14 +86,16 @@ fn label(at: (i32, i32), text: impl Into<String>, align: Alignment, baseline: Ba
 }
 
 /// One panel: a title, axes with nice ticks, and curves.
-struct Panel<'a> {
-    title: String,
-    x_label: &'a str,
-    y_label: &'a str,
-    curves: Vec<Curve>,
-    y_range: (f64, f64),
+pub(crate) struct Panel<'a> {
+    pub title: String,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub curves: Vec<Curve>,
+    pub y_range: (f64, f64),
     /// Start the x axis at 0 rather than at the first point.
-    x_from_zero: bool,
+    pub x_from_zero: bool,
+    /// A fixed x axis (default: the points' extent).
+    pub x_range: Option<(f64, f64)>,
 }
 
 fn draw_error(e: impl std::fmt::Display) -> RunError {
@@ -101,7 +103,7 @@ fn draw_error(e: impl std::fmt::Display) -> RunError {
 }
 
 /// Draws the panels stacked vertically into one PNG.
-fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
+pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
     let height = HEIGHT * panels.len() as u32;
     let mut buf = vec![255u8; (WIDTH * height * 3) as usize];
     let mut labels: Vec<Label> = Vec::new();
@@ -122,6 +124,7 @@ fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
                 .flat_map(|c| c.points.iter().map(|p| p.0))
                 .fold(f64::INFINITY, f64::min);
             let x_min = if panel.x_from_zero { 0.0 } else { x_min };
+            let (x_min, x_max) = panel.x_range.unwrap_or((x_min, x_max));
             let (x_min, x_max) = if x_min < x_max {
                 (x_min, x_max)
             } else {
@@ -178,9 +181,14 @@ fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
                     .draw_series(LineSeries::new(clipped, c.color.stroke_width(c.width)))
                     .map_err(draw_error)?;
             }
-            // The legend, top right, one line per curve.
+            // The legend, top right, one line per labelled curve.
             let (right, top) = chart.backend_coord(&(x_max, y_max));
-            for (i, c) in panel.curves.iter().enumerate() {
+            for (i, c) in panel
+                .curves
+                .iter()
+                .filter(|c| !c.label.is_empty())
+                .enumerate()
+            {
                 let y = top + 14 + 16 * i as i32;
                 let x = right - 240;
                 root.draw(&PathElement::new(
@@ -326,6 +334,7 @@ fn nmse_plot(fine: &Evaluation, path: &Path, name: &str) -> Result<(), RunError>
             curves,
             y_range: (0.0, top * 1.05),
             x_from_zero: true,
+            x_range: None,
         }],
         path,
     )
@@ -377,10 +386,223 @@ fn predictions_plot(series: &[Series], scenario: &Scenario, path: &Path) -> Resu
             ],
             y_range: (lo - pad, hi + pad),
             x_from_zero: false,
+            x_range: None,
         });
     }
     if panels.is_empty() {
         return Ok(());
     }
     draw(&panels, path)
+}
+
+/// `best_static.png` (thesis Fig. 5.3): over the last minute of the scored run, a demon's
+/// return, its learned prediction and the prediction of the best static weights.
+pub(crate) fn best_static_plot(
+    scenario: &Scenario,
+    report: &super::report::BestStatic,
+    v: &[f64],
+    v_static: &[f64],
+    g: &[f64],
+    path: &Path,
+) -> Result<(), RunError> {
+    let scored = g.len();
+    let span = ((60.0 / scenario.control_period) as usize).clamp(10, scored);
+    let start = scored - span;
+    let t = |k: usize| k as f64 * scenario.control_period;
+    let series = |p: &[f64]| -> Vec<(f64, f64)> {
+        (start..scored)
+            .filter(|&k| p[k].is_finite())
+            .map(|k| (t(k), p[k]))
+            .collect()
+    };
+    let curves = vec![
+        Curve {
+            points: series(g),
+            color: BLACK,
+            width: 2,
+            label: "return G (computed afterwards)".into(),
+        },
+        Curve {
+            points: series(v),
+            color: PALETTE[0],
+            width: 2,
+            label: "learned prediction V".into(),
+        },
+        Curve {
+            points: series(v_static),
+            color: PALETTE[1],
+            width: 2,
+            label: "best static weights".into(),
+        },
+    ];
+    let (lo, hi) = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.1))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Ok(());
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    let fmt = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.3}"));
+    draw(
+        &[Panel {
+            title: format!(
+                "{}: learned NMSE {} vs best static {} (last window)",
+                report.demon,
+                fmt(report.nmse_learned_last_window),
+                fmt(report.nmse_static_last_window)
+            ),
+            x_label: "time (s)",
+            y_label: "value",
+            curves,
+            y_range: (lo - pad, hi + pad),
+            x_from_zero: false,
+            x_range: None,
+        }],
+        path,
+    )
+}
+
+/// A PNG of every channel of a log over a stretch of time (thesis Fig. 3.6, "the sensorimotor
+/// data stream"): one strip per channel, stacked, each scaled to its legend's range (values off
+/// the scale are clipped to the strip, as the thesis's thermal readings are), with the
+/// channel's name at the left. Returns the number of rows drawn.
+pub fn channels_plot(
+    log: &crate::scenario::log::LogData,
+    legend: Option<&crate::robot::Legend>,
+    from_seconds: f64,
+    seconds: f64,
+    path: &Path,
+) -> Result<usize, RunError> {
+    let rows: Vec<usize> = (0..log.len())
+        .filter(|&r| log.time[r] >= from_seconds && log.time[r] <= from_seconds + seconds)
+        .collect();
+    if rows.len() < 2 {
+        return Err(RunError::Other(format!(
+            "the log {} has fewer than 2 rows between {from_seconds} s and {} s",
+            log.path.display(),
+            from_seconds + seconds
+        )));
+    }
+    let channels = log.channel_names.len();
+    let strip = 22u32;
+    let left = 190u32;
+    let top = 40u32;
+    let width = 1200u32;
+    let height = top + strip * channels as u32 + 50;
+    let mut buf = vec![255u8; (width * height * 3) as usize];
+    let mut labels: Vec<Label> = Vec::new();
+    let (t0, t1) = (log.time[rows[0]], log.time[*rows.last().expect("two rows")]);
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        let x_of =
+            |t: f64| left as i32 + ((t - t0) / (t1 - t0) * f64::from(width - left - 20)) as i32;
+        for c in 0..channels {
+            let name = &log.channel_names[c];
+            let values: Vec<f64> = rows.iter().map(|&r| log.row(r)[c]).collect();
+            let (lo, hi) = match legend.and_then(|l| l.channel(name).ok()) {
+                Some(spec) if spec.max > spec.min => (spec.min, spec.max),
+                _ => values
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                        (lo.min(v), hi.max(v))
+                    }),
+            };
+            let y_top = (top + strip * c as u32) as i32;
+            let band = if c % 2 == 0 {
+                RGBColor(246, 246, 246)
+            } else {
+                WHITE
+            };
+            root.draw(&Rectangle::new(
+                [
+                    (left as i32, y_top),
+                    ((width - 20) as i32, y_top + strip as i32),
+                ],
+                band.filled(),
+            ))
+            .map_err(draw_error)?;
+            let y_of = |v: f64| {
+                let f = if hi > lo {
+                    ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
+                } else {
+                    0.5
+                };
+                y_top + strip as i32 - 3 - (f * f64::from(strip - 6)) as i32
+            };
+            let points: Vec<(i32, i32)> = rows
+                .iter()
+                .zip(&values)
+                .filter(|(_, v)| v.is_finite())
+                .map(|(&r, &v)| (x_of(log.time[r]), y_of(v)))
+                .collect();
+            root.draw(&PathElement::new(
+                points,
+                PALETTE[c % PALETTE.len()].stroke_width(1),
+            ))
+            .map_err(draw_error)?;
+            labels.push(label(
+                (left as i32 - 8, y_top + strip as i32 / 2),
+                name.clone(),
+                Alignment::Right,
+                Baseline::Middle,
+            ));
+        }
+        let bottom = (top + strip * channels as u32) as i32;
+        for t in nice_ticks(t0, t1, 10) {
+            let x = x_of(t);
+            root.draw(&PathElement::new(vec![(x, bottom), (x, bottom + 5)], BLACK))
+                .map_err(draw_error)?;
+            labels.push(label(
+                (x, bottom + 8),
+                tick_text(t),
+                Alignment::Center,
+                Baseline::Top,
+            ));
+        }
+        labels.push(label(
+            ((left + width) as i32 / 2, bottom + 26),
+            "time (s)",
+            Alignment::Center,
+            Baseline::Top,
+        ));
+        labels.push(Label {
+            bold: true,
+            ..label(
+                (width as i32 / 2, 10),
+                format!(
+                    "{} channels, {:.0} s to {:.0} s, each scaled to its range",
+                    channels, t0, t1
+                ),
+                Alignment::Center,
+                Baseline::Top,
+            )
+        });
+        root.present().map_err(draw_error)?;
+    }
+    let mut canvas = Canvas {
+        buf: &mut buf,
+        width,
+        height,
+    };
+    for l in &labels {
+        let font = if l.bold { &FONT_9X18_BOLD } else { &FONT_8X13 };
+        let style = MonoTextStyle::new(font, Rgb888::new(0, 0, 0));
+        let layout = TextStyleBuilder::new()
+            .alignment(l.align)
+            .baseline(l.baseline)
+            .build();
+        let _ = Text::with_text_style(&l.text, Point::new(l.at.0, l.at.1), style, layout)
+            .draw(&mut canvas);
+    }
+    image::save_buffer(path, &buf, width, height, image::ExtendedColorType::Rgb8).map_err(|e| {
+        RunError::Write {
+            path: path.to_owned(),
+            source: std::io::Error::other(e.to_string()),
+        }
+    })?;
+    Ok(rows.len())
 }

@@ -160,6 +160,12 @@ pub struct Summary {
     pub checkpoints: Vec<Checkpoint>,
     pub checks: Vec<CheckResult>,
     pub passed: bool,
+    /// The `[control_test]` episodes, when the scenario has them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control: Option<super::control::ControlSummary>,
+    /// `[record] best_static`: the demon against its best static weights.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub best_static: Option<BestStatic>,
 }
 
 /// What the runner knows about a finished run.
@@ -174,6 +180,80 @@ pub struct RunFacts {
     pub robot: String,
     pub fast_demons: usize,
     pub diverged: Vec<(String, DemonStatus)>,
+    pub control: Option<super::control::ControlSummary>,
+    pub best_static: Option<BestStatic>,
+}
+
+/// A demon's predictions against those of the best static weights for its returns, over the
+/// scored part of the run (thesis Fig. 5.3: the learned 8 s Light3 prediction approaches the
+/// best static one after about 90 minutes).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BestStatic {
+    pub demon: String,
+    /// Ticks scored (the returns of the rest are truncated).
+    pub scored_ticks: usize,
+    /// CGLS iterations used to fit the static weights.
+    pub iterations: usize,
+    /// NMSE of the static weights' predictions over the whole scored run: the floor that any
+    /// fixed weights over these features can reach.
+    pub nmse_static: Option<f64>,
+    /// NMSE of the learned predictions and of the static ones in the last evaluation window.
+    pub nmse_learned_last_window: Option<f64>,
+    pub nmse_static_last_window: Option<f64>,
+}
+
+/// Fits the best static weights to demon `series`'s returns over the features `rows` of the run,
+/// writes `best_static.png` (the last minute of the scored run: return, learned and static
+/// predictions) and returns the comparison. `None` when no tick can be scored.
+pub fn best_static(
+    scenario: &Scenario,
+    rows: &eval::FeatureRows,
+    series: &Series,
+    out: &Path,
+) -> Result<Option<BestStatic>, RunError> {
+    let gammas = series.gammas();
+    let g = eval::returns(&series.z, &gammas);
+    let scored = eval::reliable_len(&gammas, RETURN_TOLERANCE).min(series.v.len());
+    if scored < 2 {
+        return Ok(None);
+    }
+    let g = &g[..scored];
+    let (w, iterations) = eval::best_static_weights_cg(rows, g, 0.0, 1e-4, 200)
+        .map_err(|e| RunError::Other(format!("fitting the best static weights: {e}")))?;
+    let v_static: Vec<f64> = (0..scored).map(|t| rows.dot(t, &w)).collect();
+    let v = &series.v[..scored];
+    let window = (scored / scenario.record.checkpoints.max(1)).max(1);
+    let var = variance(g);
+    let window_nmse = |p: &[f64]| -> Option<f64> {
+        let var = var.filter(|&v| v > 0.0)?;
+        let k = scored - window;
+        let mse = p[k..]
+            .iter()
+            .zip(&g[k..])
+            .map(|(p, g)| (p - g).powi(2))
+            .sum::<f64>()
+            / window as f64;
+        mse.is_finite().then_some(mse / var)
+    };
+    let report = BestStatic {
+        demon: scenario.demons[series.demon].name.clone(),
+        scored_ticks: scored,
+        iterations,
+        nmse_static: eval::nmse(&v_static, g),
+        nmse_learned_last_window: window_nmse(v),
+        nmse_static_last_window: window_nmse(&v_static),
+    };
+    if scenario.record.plots {
+        super::plot::best_static_plot(
+            scenario,
+            &report,
+            v,
+            &v_static,
+            g,
+            &out.join("best_static.png"),
+        )?;
+    }
+    Ok(Some(report))
 }
 
 /// The median of the finite values (sorts them in place); `None` when there are none.
@@ -366,6 +446,34 @@ pub fn judge(
     out
 }
 
+/// Judges the checks of a `[control_test]`: a check on episodes that did not run fails.
+pub fn judge_control(
+    scenario: &Scenario,
+    control: Option<&super::control::ControlSummary>,
+) -> Vec<CheckResult> {
+    let c = &scenario.checks;
+    let mut out = Vec::new();
+    if let Some(limit) = c.control_successes_at_least {
+        let value = control.map(|s| s.greedy_successes as f64);
+        out.push(CheckResult {
+            check: "control_successes_at_least".into(),
+            limit: limit as f64,
+            value,
+            passed: value.is_some_and(|v| v >= limit as f64),
+        });
+    }
+    if let Some(limit) = c.behaviour_successes_at_most {
+        let value = control.and_then(|s| s.behaviour_successes.map(|b| b as f64));
+        out.push(CheckResult {
+            check: "behaviour_successes_at_most".into(),
+            limit: limit as f64,
+            value,
+            passed: value.is_some_and(|v| v <= limit as f64),
+        });
+    }
+    out
+}
+
 /// Writes `summary.json`, `metrics.csv`, `demons.csv` and the plots of a finished run.
 pub fn write_reports(
     scenario: &Scenario,
@@ -375,12 +483,13 @@ pub fn write_reports(
 ) -> Result<Summary, RunError> {
     let evaluation = evaluate(scenario, series, facts.ticks, scenario.control_period);
     let ticks_per_second = facts.ticks as f64 / facts.wall_seconds.max(1e-9);
-    let checks = judge(
+    let mut checks = judge(
         scenario,
         &evaluation,
         facts.diverged.len(),
         Some(ticks_per_second),
     );
+    checks.extend(judge_control(scenario, facts.control.as_ref()));
     let summary = Summary {
         scenario: scenario.name.clone(),
         scenario_file: scenario.origin.clone(),
@@ -418,6 +527,8 @@ pub fn write_reports(
         checkpoints: evaluation.checkpoints.clone(),
         passed: checks.iter().all(|c| c.passed),
         checks,
+        control: facts.control.clone(),
+        best_static: facts.best_static.clone(),
     };
     write_file(
         &out.join("summary.json"),

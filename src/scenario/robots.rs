@@ -7,6 +7,7 @@ use std::sync::Arc;
 use super::config::WorldEvent;
 use super::log::LogData;
 use crate::robot::{ActionSet, Command, Legend, Observation, Robot, RobotError, ScriptedRobot};
+use crate::sim::Pose2;
 
 /// A robot as a scenario drives it: a [`Robot`], plus the scripted changes of its world
 /// (`[[events]]` such as `lamp_off`), which only a simulated robot can carry out.
@@ -17,6 +18,27 @@ pub trait ScenarioRobot: Robot {
             robot: self.legend().robot().to_owned(),
             message: format!("{event:?} changes a simulated world, and this robot is not one"),
         })
+    }
+
+    /// Where the robot is, in the world's frame (m, radians): ground truth that only a
+    /// simulated robot knows, for reports (trajectories) and control tests. The learner never
+    /// sees it.
+    fn pose(&self) -> Option<Pose2> {
+        None
+    }
+
+    /// Picks the robot up and puts it down at `pose`, at rest (the start of a test episode).
+    fn place(&mut self, pose: Pose2) -> Result<(), RobotError> {
+        Err(RobotError::Device {
+            robot: self.legend().robot().to_owned(),
+            message: format!("cannot be put at {pose:?}: only a simulated robot can be placed"),
+        })
+    }
+
+    /// The floor position of a landmark of the world (`lamp`, `dock`, `centre`), m.
+    fn landmark(&self, name: &str) -> Option<[f64; 2]> {
+        let _ = name;
+        None
     }
 }
 
@@ -94,6 +116,9 @@ pub enum RobotSpec {
     Simulated {
         kind: SimulatedKind,
         control_period: f64,
+        /// The discrete actions the robot is driven with (its built-in set, or one chosen by
+        /// `action_set`).
+        actions: ActionSet,
     },
     /// A log, replayed row by row.
     Replay(Arc<Replay>),
@@ -118,16 +143,18 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
         RobotSpec::Simulated {
             kind: SimulatedKind::Critterbot,
             control_period,
+            actions,
         } => {
             let config = crate::sim::SimConfig {
                 control_period: *control_period,
                 ..crate::sim::SimConfig::with_seed(seed)
             };
-            let robot =
-                crate::sim::SimCritterbot::in_rlai_pen(config).map_err(|e| RobotError::Device {
+            let robot = crate::sim::SimCritterbot::in_rlai_pen(config)
+                .map_err(|e| RobotError::Device {
                     robot: "critterbot".into(),
                     message: e.to_string(),
-                })?;
+                })?
+                .with_actions(actions.clone());
             Ok(Box::new(robot))
         }
         RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
@@ -213,6 +240,10 @@ impl ScenarioRobot for crate::sim::SimCritterbot {
             WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
             WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
             WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
+            WorldEvent::ReplaceBattery => {
+                self.replace_battery();
+                Ok(())
+            }
             WorldEvent::AddLoad | WorldEvent::RemoveLoad => {
                 return Err(device(format!(
                     "{event:?} changes the Create's cargo, and this is the Critterbot"
@@ -220,5 +251,39 @@ impl ScenarioRobot for crate::sim::SimCritterbot {
             }
         };
         result.map_err(|e| device(e.to_string()))
+    }
+
+    fn pose(&self) -> Option<Pose2> {
+        Some(crate::sim::SimCritterbot::pose(self))
+    }
+
+    fn place(&mut self, pose: Pose2) -> Result<(), RobotError> {
+        self.set_pose(pose).map_err(|e| RobotError::Device {
+            robot: "critterbot".into(),
+            message: e.to_string(),
+        })
+    }
+
+    fn landmark(&self, name: &str) -> Option<[f64; 2]> {
+        sim_landmark(self.world(), name)
+    }
+}
+
+/// A landmark of a simulated world on its floor plan: the first lamp, the dock's face, the
+/// centre of the pen.
+pub fn sim_landmark(world: &crate::sim::World, name: &str) -> Option<[f64; 2]> {
+    let pen = world.pen();
+    match name {
+        "lamp" => pen
+            .data()
+            .lamp
+            .first()
+            .map(|l| [l.position[0], l.position[1]]),
+        "dock" => pen.data().dock.as_ref().map(|d| d.position),
+        "centre" => {
+            let [w, h] = pen.size();
+            Some([w / 2.0, h / 2.0])
+        }
+        _ => None,
     }
 }

@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::behaviour::Behaviour;
+use super::behaviour::{Behaviour, BehaviourSpec};
 use super::config::{EventKind, RobotFile, Scenario};
 use super::error::RunError;
 use super::log::LogWriter;
@@ -279,6 +279,16 @@ pub fn run_with_robot(
         })?;
     let mut predictions = horde.predictions();
     let mut events = scenario.events.iter().peekable();
+    // The features and the series of the demon compared with its best static weights.
+    let mut best_static = scenario.record.best_static.map(|k| {
+        (
+            crate::horde::eval::FeatureRows::new(features.n()),
+            Series::with_capacity(k, ticks as usize),
+        )
+    });
+    // The transitions of the run, kept for the further passes of `[training]`.
+    let mut stream: Option<Vec<(Vec<f64>, usize, f64)>> =
+        (scenario.training_passes > 1).then(|| Vec::with_capacity(ticks as usize + 1));
     let started = Instant::now();
     let period = Duration::from_secs_f64(scenario.control_period);
     let mut overruns = 0u64;
@@ -300,7 +310,22 @@ pub fn run_with_robot(
                 }
             }
         }
-        let (a_t, mu_t) = behaviour.choose(t, &obs_t, &mut rng);
+        let greedy = match scenario.behaviour {
+            BehaviourSpec::Greedy { demon, .. } => Some(
+                horde
+                    .greedy_action(DemonId(demon), &x_t)
+                    .map_err(|source| RunError::Horde {
+                        tick: t,
+                        at: line_of(t),
+                        source,
+                    })?,
+            ),
+            _ => None,
+        };
+        let (a_t, mu_t) = behaviour.choose(t, &obs_t, greedy, &mut rng);
+        if let Some(stream) = &mut stream {
+            stream.push((obs_t.values.clone(), a_t, mu_t));
+        }
         let action_name = scenario.actions.name(a_t).unwrap_or("?");
         log.write_row(
             obs_t.time,
@@ -345,6 +370,16 @@ pub fn run_with_robot(
                 ema.update(delta.abs());
             }
         }
+        if let Some((rows, s)) = &mut best_static {
+            rows.push(&x_t).map_err(|source| RunError::Horde {
+                tick: t,
+                at: line_of(t),
+                source,
+            })?;
+            let (z, gamma) =
+                cumulant_and_gamma(scenario, s.demon, &obs_tp1.values, &x_tp1, &predictions_tp1);
+            s.push(predictions[s.demon], z, gamma);
+        }
         predictions = predictions_tp1;
         obs_t = obs_tp1;
         std::mem::swap(&mut x_t, &mut x_tp1);
@@ -377,6 +412,35 @@ pub fn run_with_robot(
         &pick(&predictions, &logged_demons, all_logged),
     )?;
     log.finish()?;
+    if let Some(mut stream) = stream {
+        stream.push((obs_t.values.clone(), 0, 1.0));
+        for pass in 2..=scenario.training_passes {
+            tracing::info!("training pass {pass} of {}", scenario.training_passes);
+            learn_again(scenario, &features, &mut horde, &stream, pass)?;
+        }
+    }
+    let control = match &scenario.control_test {
+        Some(test) => {
+            let summary = super::control::run_control_test(
+                scenario, test, robot, &mut horde, &features, &mut rng, out,
+            )?;
+            tracing::info!(
+                "control test: the greedy policy reached the {} in {} of {} episodes{}",
+                summary.goal,
+                summary.greedy_successes,
+                summary.episodes,
+                summary
+                    .behaviour_successes
+                    .map_or(String::new(), |b| format!(", the behaviour in {b}"))
+            );
+            Some(summary)
+        }
+        None => None,
+    };
+    let best_static = match &best_static {
+        Some((rows, s)) => report::best_static(scenario, rows, s, out)?,
+        None => None,
+    };
     let wall_seconds = started.elapsed().as_secs_f64();
     progress.finish();
 
@@ -399,6 +463,8 @@ pub fn run_with_robot(
             .into_iter()
             .map(|id| (horde.name(id).to_owned(), horde.status(id)))
             .collect(),
+        control,
+        best_static,
     };
     let summary = report::write_reports(scenario, &series, &facts, out)?;
     Ok(RunOutcome {
@@ -407,11 +473,54 @@ pub fn run_with_robot(
     })
 }
 
+/// Pass `pass` of `[training]`: the demons learn from the recorded transitions of the run
+/// again, as a new episode (thesis §6.3: "two passes over the training set").
+fn learn_again(
+    scenario: &Scenario,
+    features: &FeatureFunction,
+    horde: &mut Horde,
+    stream: &[(Vec<f64>, usize, f64)],
+    pass: u32,
+) -> Result<(), RunError> {
+    let at = |t: usize| format!(" (training pass {pass}, row {t} of the stream)");
+    let horde_error = |t: usize, source| RunError::Horde {
+        tick: t as u64,
+        at: at(t),
+        source,
+    };
+    horde.start_episode().map_err(|e| horde_error(0, e))?;
+    let mut x_t = SparseVec::zeros(features.n());
+    let mut x_tp1 = SparseVec::zeros(features.n());
+    let inputs = prediction_inputs(scenario, |id| horde.prediction(id));
+    features
+        .encode(&stream[0].0, &inputs, &mut x_t)
+        .map_err(|e| horde_error(0, e))?;
+    for t in 0..stream.len() - 1 {
+        let (obs_t, a_t, mu_t) = &stream[t];
+        let obs_tp1 = &stream[t + 1].0;
+        let inputs = prediction_inputs(scenario, |id| horde.prediction(id));
+        features
+            .encode(obs_tp1, &inputs, &mut x_tp1)
+            .map_err(|e| horde_error(t + 1, e))?;
+        horde
+            .step(&Step {
+                x_t: &x_t,
+                x_tp1: &x_tp1,
+                obs_t,
+                obs_tp1,
+                a_t: *a_t,
+                mu_t: *mu_t,
+            })
+            .map_err(|e| horde_error(t + 1, e))?;
+        std::mem::swap(&mut x_t, &mut x_tp1);
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::robot::{ActionSet, ChannelSpec, Legend, Observation, ScriptedRobot};
-    use crate::scenario::behaviour::BehaviourSpec;
     use crate::scenario::{Overrides, parse_str};
 
     /// A replay scenario over a small log, whose behaviour is then swapped for a random one, to
@@ -448,6 +557,7 @@ alpha_h = 0.01
         s.robot = RobotSpec::Simulated {
             kind: crate::scenario::SimulatedKind::Critterbot,
             control_period: 0.1,
+            actions: s.actions.clone(),
         };
         s
     }

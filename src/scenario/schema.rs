@@ -37,6 +37,54 @@ pub(crate) struct RawScenario {
     pub events: Vec<Spanned<RawEvent>>,
     #[serde(default)]
     pub checks: RawChecks,
+    pub training: Option<Spanned<RawTraining>>,
+    pub control_test: Option<Spanned<RawControlTest>>,
+}
+
+/// `[training]`: how the demons learn from the run's stream.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTraining {
+    /// Passes over the recorded stream: the live run is the first; each further pass learns
+    /// from the same transitions again, as a new episode (thesis §6.3: two passes).
+    pub passes: Option<Spanned<i64>>,
+}
+
+/// `[control_test]`: after training, episodes under a control demon's greedy policy, and the
+/// same episodes under the behaviour for comparison (thesis §6.3, Fig. 6.8).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawControlTest {
+    /// The control demon (`learner = "greedy_gq"`) whose greedy policy drives.
+    pub demon: Spanned<String>,
+    /// How many episodes of each policy.
+    pub episodes: Spanned<i64>,
+    /// Ticks per episode.
+    pub ticks: Spanned<i64>,
+    /// A landmark of the simulated world that the policy should reach (`lamp`, `dock`).
+    pub goal: Spanned<String>,
+    /// An episode succeeds when the robot is within this distance of the goal, m, for the
+    /// whole last quarter of the episode.
+    pub radius: Spanned<f64>,
+    /// Where each episode starts, m (default: the centre of the pen).
+    pub start: Option<Spanned<[f64; 2]>>,
+    /// The spread of the start headings, degrees, centred on facing away from the goal
+    /// (default 60: from 30° left of "away" to 30° right of it).
+    pub heading_spread_deg: Option<Spanned<f64>>,
+    /// Also run the episodes under the scenario's behaviour (default true).
+    pub compare_behaviour: Option<bool>,
+    /// Before each episode the robot rests at the start under this action for this many
+    /// ticks, unrecorded (motors that overheated in the last episode cool down, as a robot
+    /// carried back to the centre by hand does).
+    pub rest: Option<Spanned<RawRest>>,
+}
+
+/// `rest = { action = "000", ticks = 1200 }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRest {
+    pub action: Spanned<String>,
+    pub ticks: Spanned<i64>,
 }
 
 /// `length = { ticks = 3000 }` or `length = { seconds = 300.0 }`.
@@ -66,6 +114,9 @@ pub(crate) struct RawRobot {
     pub channels: Option<Vec<Spanned<RawChannel>>>,
     /// Replay: the names of the discrete actions, in index order.
     pub actions: Option<Vec<Spanned<String>>>,
+    /// Simulated Critterbot: which built-in action set (`nexting`, `light-seeking`,
+    /// `xytheta`; default `nexting`).
+    pub action_set: Option<Spanned<String>>,
 }
 
 /// One channel of an inline legend.
@@ -289,6 +340,9 @@ pub(crate) struct RawRecord {
     pub evaluate_at_most: Option<Spanned<i64>>,
     /// Write PNG plots into the output directory (default true).
     pub plots: Option<bool>,
+    /// A demon whose predictions are compared, after the run, with those of the best static
+    /// weights for its returns (thesis Fig. 5.3): `best_static.png` and `summary.json`.
+    pub best_static: Option<Spanned<String>>,
 }
 
 /// One `[[events]]` entry.
@@ -311,4 +365,8 @@ pub(crate) struct RawChecks {
     pub mean_nmse_at_most: Option<Spanned<f64>>,
     pub diverged_at_most: Option<Spanned<i64>>,
     pub ticks_per_second_at_least: Option<Spanned<f64>>,
+    /// `[control_test]`: episodes of the greedy policy that reach the goal.
+    pub control_successes_at_least: Option<Spanned<i64>>,
+    /// `[control_test]`: episodes of the behaviour that reach the goal.
+    pub behaviour_successes_at_most: Option<Spanned<i64>>,
 }

@@ -15,7 +15,7 @@ use rand_distr::StandardNormal;
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::{QueryFilter, RigidBodyHandle};
 
-use super::battery::{Battery, ChargeState};
+use super::battery::{Battery, BatteryParams, ChargeState};
 use super::config::{Pose2, SimConfig};
 use super::drive::{self, WheelInput};
 use super::error::SimError;
@@ -393,6 +393,16 @@ impl SimCritterbot {
         self.reset_history();
         self.docked = self.contacts_on_dock();
         Ok(())
+    }
+
+    /// Puts a fully charged pack in (a person swapping the battery during a long recording,
+    /// as the thesis's 8.5-hour training set of §6.3 needed: a pack lasts 6–8 hours).
+    pub fn replace_battery(&mut self) {
+        let params = BatteryParams {
+            initial_charge: 1.0,
+            ..self.config.battery.clone()
+        };
+        self.battery = Battery::new(&params);
     }
 
     /// The battery's state of charge, 0…1.
