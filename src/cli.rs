@@ -50,6 +50,10 @@ pub enum Command {
     ///
     /// Each measurement runs in its own process so that its peak memory is its own.
     Bench(BenchArgs),
+    /// Parameter studies: the GTD(λ) study of thesis chapter 7, whole or one shard of it, and
+    /// the merge of shards.
+    #[command(subcommand)]
+    Study(StudyCommand),
     /// Write the demo log of `scenarios/data/replay-demo.csv` (deterministic).
     #[command(hide = true)]
     DemoLog {
@@ -118,4 +122,38 @@ pub struct BenchArgs {
     /// Internal: measure one configuration and print it as JSON.
     #[arg(long, hide = true)]
     pub worker: Option<String>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum StudyCommand {
+    /// The GTD(λ) study of thesis chapter 7: the chain sweeps (Tables 7.1 and 7.3, Fig. 7.4) and
+    /// Baird's counterexample (Figs. 7.6 and 7.7). Writes CSV, JSON and PNG files and prints
+    /// the headline numbers.
+    Gtd(StudyGtdArgs),
+    /// Merge the shard directories of one study, checking that every cell is present exactly
+    /// once, and write its results as an unsharded run does.
+    Merge {
+        /// The shard directories (`horde study gtd --shard i/N --out DIR`).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The output directory (default `runs/study-gtd`); it must not already hold files.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct StudyGtdArgs {
+    /// The quick version: thinned grids and fewer runs, the same qualitative results.
+    #[arg(long)]
+    pub quick: bool,
+    /// The output directory (default `runs/study-gtd`, `runs/study-gtd-quick` with `--quick`,
+    /// and `-shard-I-of-N` after it for a shard); it must not already hold files.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only shard I of N, the cells k with k mod N = I − 1 (e.g. `--shard 3/8`, or
+    /// `--shard $((SLURM_ARRAY_TASK_ID + 1))/N` in a Slurm job array); join the shards with
+    /// `horde study merge`.
+    #[arg(long, default_value = "1/1")]
+    pub shard: horde_twin::study::Shard,
 }

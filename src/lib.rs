@@ -10,3 +10,4 @@ pub mod oi;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
+pub mod study;

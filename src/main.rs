@@ -12,12 +12,13 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use cli::{BenchArgs, Cli, Command, ReplayArgs, RunArgs};
+use cli::{BenchArgs, Cli, Command, ReplayArgs, RunArgs, StudyCommand, StudyGtdArgs};
 use horde_twin::bench::{self as workload, Implementation, Measurement, Workload};
 use horde_twin::horde::LearnerKind;
 use horde_twin::horde::features::{self, ChannelRange};
 use horde_twin::robot::{create_actions, create_legend, critterbot_actions, critterbot_legend};
 use horde_twin::scenario::{self, Overrides, Progress, ProgressStatus, RunOptions, Scenario};
+use horde_twin::study;
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -68,6 +69,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval { run_dir } => eval(&run_dir, quiet),
         Command::List { what } => list(what.as_deref()),
         Command::Bench(args) => bench(&args),
+        Command::Study(StudyCommand::Gtd(args)) => study_gtd(&args, quiet),
+        Command::Study(StudyCommand::Merge { dirs, out }) => study_merge(&dirs, out, quiet),
         Command::DemoLog { out, ticks, seed } => {
             std::fs::write(&out, scenario::demo::demo_log(ticks, seed))
                 .with_context(|| format!("cannot write `{}`", out.display()))?;
@@ -474,5 +477,86 @@ fn bench_worker(which: &str, args: &BenchArgs) -> Result<ExitCode> {
         args.seconds,
     )?;
     println!("{}", serde_json::to_string(&m)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The progress bar of a study's cells. Hidden when stdout is not a terminal, and with `-q`.
+struct CellBar(ProgressBar);
+
+impl CellBar {
+    fn new(quiet: bool) -> Self {
+        if quiet || !std::io::stdout().is_terminal() {
+            return CellBar(ProgressBar::hidden());
+        }
+        let bar = ProgressBar::new(0);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} cells",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        CellBar(bar)
+    }
+}
+
+impl study::SweepProgress for CellBar {
+    fn start(&self, cells: usize) {
+        self.0.set_length(cells as u64);
+    }
+    fn cell_done(&self) {
+        self.0.inc(1);
+    }
+    fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+fn study_gtd(args: &StudyGtdArgs, quiet: bool) -> Result<ExitCode> {
+    let config = if args.quick {
+        study::GtdStudyConfig::quick()
+    } else {
+        study::GtdStudyConfig::full()
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        let mut name = format!("study-gtd{}", if args.quick { "-quick" } else { "" });
+        if !args.shard.is_whole() {
+            name += &format!("-shard-{}-of-{}", args.shard.index(), args.shard.count());
+        }
+        PathBuf::from("runs").join(name)
+    });
+    let started = std::time::Instant::now();
+    let summary = study::run_gtd(config, args.shard, &out, &CellBar::new(quiet))?;
+    let seconds = started.elapsed().as_secs_f64();
+    if !quiet {
+        match summary {
+            Some(s) => print!("{}", study::table(&s)),
+            None => println!(
+                "shard {} done; merge all {} shards with `horde study merge DIR...`",
+                args.shard,
+                args.shard.count()
+            ),
+        }
+        println!(
+            "{:.1} s on {} threads; wrote {}",
+            seconds,
+            rayon::current_num_threads(),
+            out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn study_merge(dirs: &[PathBuf], out: Option<PathBuf>, quiet: bool) -> Result<ExitCode> {
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join("study-gtd"));
+    let summary = study::merge_gtd(dirs, &out)?;
+    if !quiet {
+        print!("{}", study::table(&summary));
+        println!(
+            "merged {} shard directories into {}",
+            dirs.len(),
+            out.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -86,6 +86,11 @@ impl MspbeModel {
         &self.c
     }
 
+    /// `C⁺`, the pseudo-inverse of `C` (its inverse where `C` is invertible).
+    pub fn c_pinv(&self) -> &DMatrix<f64> {
+        &self.c_pinv
+    }
+
     /// `E_μ[δ e] = b − A w`, the expected GTD(λ) / TD(λ) update direction.
     ///
     /// # Panics
