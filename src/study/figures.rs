@@ -75,6 +75,13 @@ impl Picture {
 
     fn save(mut self, path: &Path) -> Result<(), StudyError> {
         let labels = std::mem::take(&mut self.labels);
+        let labels: Vec<Label> = labels
+            .into_iter()
+            .map(|l| Label {
+                text: ascii(&l.text),
+                ..l
+            })
+            .collect();
         let mut canvas = Canvas {
             buf: &mut self.buf,
             width: self.width,
@@ -103,6 +110,27 @@ impl Picture {
         )
         .map_err(|e| draw_error(path, e))
     }
+}
+
+/// The text with the Greek letters and signs the built-in fonts lack spelled out.
+fn ascii(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            'α' => out.push_str("alpha"),
+            'η' => out.push_str("eta"),
+            'λ' => out.push_str("lambda"),
+            'μ' => out.push_str("mu"),
+            'π' => out.push_str("pi"),
+            'γ' => out.push_str("gamma"),
+            '₀' => out.push('0'),
+            '×' => out.push('x'),
+            '–' | '−' => out.push('-'),
+            c if c.is_ascii() => out.push(c),
+            _ => out.push('?'),
+        }
+    }
+    out
 }
 
 fn draw_error(path: &Path, e: impl std::fmt::Display) -> StudyError {
@@ -166,6 +194,8 @@ struct LinePanel<'a> {
     curves: &'a [Curve],
     log_x: bool,
     log_y: bool,
+    /// Curves drawn wider, to show under a later curve that coincides with them.
+    wide: &'a [usize],
 }
 
 const PANEL_WIDTH: u32 = 960;
@@ -215,10 +245,10 @@ fn draw_line_panels(
                 (y_min, y_max) = (0.0, 1.0);
             }
             if panel.log_y {
-                // Whole decades, at most eight of them down from the top: below that, a curve
+                // Whole decades, at most ten of them down from the top: below that, a curve
                 // has converged.
                 y_max = y_max.ceil();
-                y_min = y_min.floor().max(y_max - 8.0);
+                y_min = y_min.floor().max(y_max - 10.0);
             } else {
                 y_min = y_min.min(0.0);
                 y_max *= 1.05;
@@ -282,7 +312,8 @@ fn draw_line_panels(
             chart
                 .draw_series(LineSeries::new(frame, BLACK))
                 .map_err(|e| draw_error(path, e))?;
-            for (c, color) in panel.curves.iter().zip(PALETTE.iter().cycle()) {
+            for (i, (c, color)) in panel.curves.iter().zip(PALETTE.iter().cycle()).enumerate() {
+                let width = if panel.wide.contains(&i) { 6 } else { 2 };
                 let points = c
                     .points
                     .iter()
@@ -295,14 +326,14 @@ fn draw_line_panels(
                         Some(_) => None,
                     });
                 chart
-                    .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                    .draw_series(LineSeries::new(points, color.stroke_width(width)))
                     .map_err(|e| draw_error(path, e))?;
             }
             let (right, top) = chart.backend_coord(&(x_max, y_max));
             let (left, bottom) = chart.backend_coord(&(x_min, y_min));
             for (i, (c, color)) in panel.curves.iter().zip(PALETTE.iter().cycle()).enumerate() {
                 let y = top + 14 + 16 * i as i32;
-                let x = right - 330;
+                let x = right - 420;
                 root.draw(&PathElement::new(
                     vec![(x, y), (x + 24, y)],
                     color.stroke_width(3),
@@ -318,7 +349,7 @@ fn draw_line_panels(
             labels.push(Label {
                 font: Font::Bold,
                 ..label(
-                    ((PANEL_WIDTH / 2) as i32, y0 + 12),
+                    ((PANEL_WIDTH / 2) as i32, y0 + 6),
                     panel.title.clone(),
                     Alignment::Center,
                     Baseline::Top,
@@ -331,7 +362,7 @@ fn draw_line_panels(
                 Baseline::Top,
             ));
             labels.push(label(
-                (left - 8, top - 20),
+                (left - 8, top - 4),
                 panel.y_label,
                 Alignment::Left,
                 Baseline::Bottom,
@@ -354,13 +385,15 @@ pub fn fig_7_4(instances: &[(String, Vec<Curve>)], path: &Path) -> Result<(), St
             curves,
             log_x: false,
             log_y: false,
+            wide: &[],
         })
         .collect();
     draw_line_panels(&panels, 400, path)
 }
 
-/// Fig. 7.6: Baird learning curves, log steps, log RMSPBE.
-pub fn fig_7_6(curves: &[Curve], path: &Path) -> Result<(), StudyError> {
+/// Fig. 7.6: Baird learning curves, log steps, log RMSPBE; the curves of `wide` are drawn
+/// wider (GTD(0) with `α_h = 0`, which off-policy TD(0) covers step for step).
+pub fn fig_7_6(curves: &[Curve], wide: &[usize], path: &Path) -> Result<(), StudyError> {
     draw_line_panels(
         &[LinePanel {
             title: "Fig. 7.6, Baird's counterexample: RMSPBE of each step (top edge: diverged)"
@@ -370,6 +403,7 @@ pub fn fig_7_6(curves: &[Curve], path: &Path) -> Result<(), StudyError> {
             curves,
             log_x: true,
             log_y: true,
+            wide,
         }],
         540,
         path,
@@ -408,7 +442,7 @@ pub fn fig_7_7(maps: &[HeatMap], path: &Path) -> Result<(), StudyError> {
     let (map_w, map_h) = (300i32, 400i32);
     let (left, top, gap) = (110i32, 70i32, 40i32);
     let width = (left + maps.len() as i32 * (map_w + gap) + 60) as u32;
-    let height = (top + map_h + 130) as u32;
+    let height = (top + map_h + 110) as u32;
     let mut picture = Picture::new(width, height);
     let lo = maps
         .iter()
@@ -501,7 +535,7 @@ pub fn fig_7_7(maps: &[HeatMap], path: &Path) -> Result<(), StudyError> {
         }
         labels.push(label((8, top - 14), "α", Alignment::Left, Baseline::Bottom));
         // The colour bar.
-        let bar_y = top + map_h + 60;
+        let bar_y = top + map_h + 58;
         let bar_x0 = left;
         let bar_w = (maps.len() as i32 * (map_w + gap) - gap).max(200);
         for p in 0..bar_w {
@@ -526,10 +560,10 @@ pub fn fig_7_7(maps: &[HeatMap], path: &Path) -> Result<(), StudyError> {
             Baseline::Top,
         ));
         labels.push(label(
-            (bar_x0 + bar_w / 2, bar_y + 20),
+            (bar_x0 + bar_w / 2, bar_y - 4),
             "mean RMSPBE over the steps (log colour scale)",
             Alignment::Center,
-            Baseline::Top,
+            Baseline::Bottom,
         ));
     }
     labels.push(Label {

@@ -284,7 +284,13 @@ fn write_results(
         }),
     )?;
     figures::fig_7_4(&a.fig_7_4, &out.join("fig_7_4.png"))?;
-    figures::fig_7_6(&a.fig_7_6, &out.join("fig_7_6.png"))?;
+    let wide: Vec<usize> = a
+        .fig_7_6
+        .iter()
+        .position(|c| c.label.starts_with(report::ALPHA_H_ZERO_LABEL))
+        .into_iter()
+        .collect();
+    figures::fig_7_6(&a.fig_7_6, &wide, &out.join("fig_7_6.png"))?;
     figures::fig_7_7(&a.fig_7_7, &out.join("fig_7_7.png"))?;
     let path = out.join(SUMMARY_FILE);
     let json = serde_json::to_string_pretty(&a.summary).expect("the summary serialises") + "\n";

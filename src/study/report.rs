@@ -12,6 +12,9 @@ use super::gtd::{
 };
 use crate::horde::mdp::CHAIN_INSTANCES;
 
+/// The label of Fig. 7.6's GTD(0) with `α_h = 0` (off-policy TD(0) step for step).
+pub(crate) const ALPHA_H_ZERO_LABEL: &str = "GTD(0), α_h = 0 (wide, under TD(0))";
+
 /// One chosen chain cell.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ChainChoice {
@@ -21,6 +24,9 @@ pub struct ChainChoice {
     pub rmspbe_last_episodes: Option<f64>,
     /// Mean RMSPBE at the end of the last episode.
     pub rmspbe_final: Option<f64>,
+    /// Mean RMSPBE over the ends of all episodes (the area under the learning curve, per
+    /// episode): lower is faster learning.
+    pub rmspbe_mean_over_episodes: Option<f64>,
     /// Mean total-difference over the first `similarity_episodes` episodes (learned `h` only).
     pub total_difference_first_episodes: Option<f64>,
 }
@@ -168,6 +174,11 @@ fn chain_choice(r: &ChainRow) -> ChainChoice {
         alpha_h: r.alpha_h,
         rmspbe_last_episodes: r.rmspbe_last,
         rmspbe_final: r.curve.last().copied().flatten(),
+        rmspbe_mean_over_episodes: r.curve[1..]
+            .iter()
+            .copied()
+            .sum::<Option<f64>>()
+            .map(|s| s / (r.curve.len() - 1) as f64),
         total_difference_first_episodes: r.total_difference_first,
     }
 }
@@ -300,20 +311,20 @@ pub fn analyse(config: &GtdStudyConfig, rows: &[GtdRow]) -> Analysis {
     for (name, row) in [
         ("GTD(0), learned h", learned),
         ("GTD(0), h = h*", h_star),
-        ("GTD(0), α_h = 0", zero),
+        (ALPHA_H_ZERO_LABEL, zero),
         ("off-policy TD(0)", td),
         ("GTD(0.9), learned h", lambda_0_9),
     ] {
         if let Some(r) = row {
             let eta = if r.secondary == Secondary::Learned {
-                format!(", η {:.4}", r.eta)
+                format!(", η {:.3}", r.eta)
             } else {
                 String::new()
             };
             let mut points = vec![(0.0, Some(r.initial_rmspbe))];
             points.extend(steps.iter().zip(&r.curve).map(|(&t, v)| (t as f64, *v)));
             fig_7_6.push(Curve {
-                label: format!("{name} (α {:.3e}{eta})", r.alpha),
+                label: format!("{name} (α {:.2e}{eta})", r.alpha),
                 points,
             });
         }
@@ -453,6 +464,10 @@ pub fn table(s: &Summary) -> String {
         show_baird(&b.gtd0_alpha_h_zero),
         show_baird(&b.off_policy_td0),
         show_baird(&b.gtd_lambda_0_9),
+    ));
+    out.push_str(&format!(
+        "  α of the sweep that improved in every run: GTD(0) α_h = 0 {} of {}, off-policy TD(0) {} of {}\n",
+        b.alpha_h_zero_alphas_improved, b.alphas, b.off_policy_td0_alphas_improved, b.alphas
     ));
     for h in &b.heat_maps {
         out.push_str(&format!(
