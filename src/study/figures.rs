@@ -184,6 +184,16 @@ fn tick_text(v: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_owned()
 }
 
+/// Three significant digits at most, for the heat maps' narrow columns.
+fn short(v: f64) -> String {
+    if v >= 10.0 {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.2}");
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    }
+}
+
 /// One panel of learning curves. With `log_x` / `log_y` the axis is `log10` of the value and
 /// its ticks are powers of ten; points that cannot be shown (non-positive on a log axis, or a
 /// diverged `None`) are drawn at the top edge (for `None`) or skipped.
@@ -245,10 +255,10 @@ fn draw_line_panels(
                 (y_min, y_max) = (0.0, 1.0);
             }
             if panel.log_y {
-                // Whole decades, at most ten of them down from the top: below that, a curve
-                // has converged.
-                y_max = y_max.ceil();
-                y_min = y_min.floor().max(y_max - 10.0);
+                // Whole decades, at most ten of them up from the lowest value: above that, a
+                // curve has diverged and runs along the top edge.
+                y_min = y_min.floor();
+                y_max = y_max.ceil().min(y_min + 10.0);
             } else {
                 y_min = y_min.min(0.0);
                 y_max *= 1.05;
@@ -385,7 +395,8 @@ pub fn fig_7_4(instances: &[(String, Vec<Curve>)], path: &Path) -> Result<(), St
             curves,
             log_x: false,
             log_y: false,
-            wide: &[],
+            // The MSPBE-tuned curve, which the α_h = 0 curve covers when α_h is tiny.
+            wide: &[0],
         })
         .collect();
     draw_line_panels(&panels, 400, path)
@@ -396,8 +407,9 @@ pub fn fig_7_4(instances: &[(String, Vec<Curve>)], path: &Path) -> Result<(), St
 pub fn fig_7_6(curves: &[Curve], wide: &[usize], path: &Path) -> Result<(), StudyError> {
     draw_line_panels(
         &[LinePanel {
-            title: "Fig. 7.6, Baird's counterexample: RMSPBE of each step (top edge: diverged)"
-                .into(),
+            title:
+                "Fig. 7.6, Baird's counterexample: RMSPBE of each step (top edge: off the scale)"
+                    .into(),
             x_label: "step",
             y_label: "RMSPBE (mean over runs)",
             curves,
@@ -505,7 +517,7 @@ pub fn fig_7_7(maps: &[HeatMap], path: &Path) -> Result<(), StudyError> {
                                 x0 + j as i32 * map_w / cols + map_w / cols / 2,
                                 top + map_h + 4,
                             ),
-                            tick_text(map.etas[j]),
+                            short(map.etas[j]),
                             Alignment::Center,
                             Baseline::Top,
                         )

@@ -13,7 +13,7 @@ use super::gtd::{
 use crate::horde::mdp::CHAIN_INSTANCES;
 
 /// The label of Fig. 7.6's GTD(0) with `α_h = 0` (off-policy TD(0) step for step).
-pub(crate) const ALPHA_H_ZERO_LABEL: &str = "GTD(0), α_h = 0 (wide, under TD(0))";
+pub(crate) const ALPHA_H_ZERO_LABEL: &str = "GTD(0), α_h = 0 (wide)";
 
 /// One chosen chain cell.
 #[derive(Clone, Debug, PartialEq, Serialize)]
