@@ -41,7 +41,7 @@ pub use gtd::{
 };
 pub use report::{
     Analysis, BairdChoice, BairdSummary, ChainChoice, ChainInstanceSummary, Curve, HeatMap,
-    HeatMapSummary, Summary, analyse, table,
+    HeatMapSummary, Summary, ThesisBairdStepSizes, ThesisStepSizes, analyse, table,
 };
 pub use sweep::{Shard, ShardRows, Silent, Sweep, SweepProgress};
 
@@ -138,7 +138,7 @@ struct ChoiceRecord<'a> {
 fn choice_record<'a>(
     c: &'a ChainInstanceSummary,
     choice: &Option<ChainChoice>,
-    thesis: (f64, f64),
+    thesis: report::ThesisStepSizes,
 ) -> ChoiceRecord<'a> {
     ChoiceRecord {
         instance: &c.instance,
@@ -150,8 +150,8 @@ fn choice_record<'a>(
         total_difference_first_episodes: choice
             .as_ref()
             .and_then(|x| x.total_difference_first_episodes),
-        thesis_alpha: thesis.0,
-        thesis_alpha_h: thesis.1,
+        thesis_alpha: thesis.alpha,
+        thesis_alpha_h: thesis.alpha_h,
     }
 }
 

@@ -31,6 +31,24 @@ pub struct ChainChoice {
     pub total_difference_first_episodes: Option<f64>,
 }
 
+/// Step sizes the thesis reports.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ThesisStepSizes {
+    pub alpha: f64,
+    pub alpha_h: f64,
+}
+
+/// Baird step sizes the thesis reports (`η = α_h / α`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ThesisBairdStepSizes {
+    pub alpha: f64,
+    pub eta: f64,
+}
+
+fn thesis((alpha, alpha_h): (f64, f64)) -> ThesisStepSizes {
+    ThesisStepSizes { alpha, alpha_h }
+}
+
 /// One instance's row of Table 7.1 / 7.3 and its Fig. 7.4 variants.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ChainInstanceSummary {
@@ -40,12 +58,12 @@ pub struct ChainInstanceSummary {
     pub initial_rmspbe: f64,
     /// Table 7.1: learned `h`, lowest RMSPBE over the last episodes.
     pub mspbe_tuned: Option<ChainChoice>,
-    pub thesis_table_7_1: (f64, f64),
+    pub thesis_table_7_1: ThesisStepSizes,
     /// The RMSPBE of the cell at Table 7.1's `(α, α_h)`, where the grid holds it.
     pub rmspbe_last_episodes_at_thesis_table_7_1: Option<f64>,
     /// Table 7.3: learned `h`, lowest total-difference over the first episodes.
     pub similarity_tuned: Option<ChainChoice>,
-    pub thesis_table_7_3: (f64, f64),
+    pub thesis_table_7_3: ThesisStepSizes,
     /// Fig. 7.4: `α_h = 0`, the α of lowest RMSPBE over the last episodes.
     pub alpha_h_zero: Option<ChainChoice>,
     /// Fig. 7.4: `h = h*`, the α of lowest RMSPBE over the last episodes.
@@ -101,7 +119,7 @@ pub struct BairdSummary {
     /// The same for off-policy TD(0).
     pub off_policy_td0_alphas_improved: usize,
     pub alphas: usize,
-    pub thesis_gtd0_learned_h_alpha_eta: (f64, f64),
+    pub thesis_gtd0_learned_h: ThesisBairdStepSizes,
     pub thesis_gtd0_h_star_alpha: f64,
     pub heat_maps: Vec<HeatMapSummary>,
 }
@@ -252,10 +270,10 @@ pub fn analyse(config: &GtdStudyConfig, rows: &[GtdRow]) -> Analysis {
             p_pi: instance.p_pi,
             initial_rmspbe,
             mspbe_tuned: mspbe_tuned.map(chain_choice),
-            thesis_table_7_1: THESIS_TABLE_7_1[k],
+            thesis_table_7_1: thesis(THESIS_TABLE_7_1[k]),
             rmspbe_last_episodes_at_thesis_table_7_1: at_thesis,
             similarity_tuned: similarity_tuned.map(chain_choice),
-            thesis_table_7_3: THESIS_TABLE_7_3[k],
+            thesis_table_7_3: thesis(THESIS_TABLE_7_3[k]),
             alpha_h_zero: alpha_h_zero.map(chain_choice),
             h_star: h_star.map(chain_choice),
         });
@@ -386,7 +404,10 @@ pub fn analyse(config: &GtdStudyConfig, rows: &[GtdRow]) -> Analysis {
             alpha_h_zero_alphas_improved: improved(BairdLearner::Gtd, Secondary::Zero),
             off_policy_td0_alphas_improved: improved(BairdLearner::OffPolicyTd, Secondary::Zero),
             alphas: b.alphas.len(),
-            thesis_gtd0_learned_h_alpha_eta: THESIS_BAIRD_LEARNED_H,
+            thesis_gtd0_learned_h: ThesisBairdStepSizes {
+                alpha: THESIS_BAIRD_LEARNED_H.0,
+                eta: THESIS_BAIRD_LEARNED_H.1,
+            },
             thesis_gtd0_h_star_alpha: THESIS_BAIRD_H_STAR_ALPHA,
             heat_maps,
         },
@@ -443,12 +464,12 @@ pub fn table(s: &Summary) -> String {
             c.instance,
             c.initial_rmspbe,
             show_choice(&c.mspbe_tuned),
-            c.thesis_table_7_1.0,
-            c.thesis_table_7_1.1,
+            c.thesis_table_7_1.alpha,
+            c.thesis_table_7_1.alpha_h,
             show_choice(&c.similarity_tuned),
             show(c.similarity_tuned.as_ref().and_then(|t| t.total_difference_first_episodes)),
-            c.thesis_table_7_3.0,
-            c.thesis_table_7_3.1,
+            c.thesis_table_7_3.alpha,
+            c.thesis_table_7_3.alpha_h,
             show_choice(&c.alpha_h_zero),
             show_choice(&c.h_star),
         ));
