@@ -152,8 +152,9 @@ pub struct StudyGtdArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Run only shard I of N, the cells k with k mod N = I − 1 (e.g. `--shard 3/8`, or
-    /// `--shard $((SLURM_ARRAY_TASK_ID + 1))/N` in a Slurm job array); join the shards with
-    /// `horde study merge`.
+    /// `--shard $SLURM_ARRAY_TASK_ID/8` in a Slurm job array `--array=1-8`); join the shards
+    /// with `horde study merge`. The cells of a shard run on all cores (`RAYON_NUM_THREADS`
+    /// sets how many).
     #[arg(long, default_value = "1/1")]
     pub shard: horde_twin::study::Shard,
 }
