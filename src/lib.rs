@@ -5,6 +5,7 @@
 //! written against it run unchanged on logs, in simulation and on hardware.
 
 pub mod bench;
+pub mod drivers;
 pub mod horde;
 pub mod oi;
 pub mod robot;
