@@ -50,6 +50,11 @@ pub enum Command {
     ///
     /// Each measurement runs in its own process so that its peak memory is its own.
     Bench(BenchArgs),
+    /// Serve the twin as a real robot over its wire protocol: `horde twin create --oi-pty` (a
+    /// pseudo-terminal, its path printed on stdout) or `--oi-tcp PORT` (TCP on 127.0.0.1, or
+    /// `HOST:PORT`). Any Open Interface client, `kind = "create-serial"` scenarios included,
+    /// then drives it as the robot; it runs in real time until interrupted.
+    Twin(TwinArgs),
     /// Write the demo log of `scenarios/data/replay-demo.csv` (deterministic).
     #[command(hide = true)]
     DemoLog {
@@ -118,4 +123,29 @@ pub struct BenchArgs {
     /// Internal: measure one configuration and print it as JSON.
     #[arg(long, hide = true)]
     pub worker: Option<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct TwinArgs {
+    /// The robot to serve: `create` (the iRobot Create's Open Interface).
+    pub robot: String,
+    /// Serve on a new pseudo-terminal and print its path.
+    #[arg(long, conflicts_with = "oi_tcp", required_unless_present = "oi_tcp")]
+    pub oi_pty: bool,
+    /// Serve on TCP: `PORT` (bound to 127.0.0.1) or `HOST:PORT`.
+    #[arg(long, value_name = "ADDR")]
+    pub oi_tcp: Option<String>,
+    /// The baud rate whose pace the output keeps.
+    #[arg(long, default_value_t = 57600)]
+    pub baud: u32,
+    /// The robot behind the port: `kinematic` (a disc in a 2 m pen, no physics) or `sim` (the
+    /// physics twin, once the simulator has the Create).
+    #[arg(long, default_value = "kinematic")]
+    pub model: String,
+    /// Seeds the simulated world (`--model sim`).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Stop after this many seconds (default: serve until interrupted).
+    #[arg(long)]
+    pub seconds: Option<f64>,
 }

@@ -4,11 +4,11 @@
 
 mod cli;
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -68,6 +68,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Eval { run_dir } => eval(&run_dir, quiet),
         Command::List { what } => list(what.as_deref()),
         Command::Bench(args) => bench(&args),
+        Command::Twin(args) => twin(&args),
         Command::DemoLog { out, ticks, seed } => {
             std::fs::write(&out, scenario::demo::demo_log(ticks, seed))
                 .with_context(|| format!("cannot write `{}`", out.display()))?;
@@ -474,5 +475,104 @@ fn bench_worker(which: &str, args: &BenchArgs) -> Result<ExitCode> {
         args.seconds,
     )?;
     println!("{}", serde_json::to_string(&m)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A boxed scenario robot as a plain [`Robot`](horde_twin::robot::Robot), for the virtual port.
+struct Boxed(Box<dyn scenario::ScenarioRobot>);
+
+impl horde_twin::robot::Robot for Boxed {
+    fn legend(&self) -> &horde_twin::robot::Legend {
+        self.0.legend()
+    }
+    fn actions(&self) -> &horde_twin::robot::ActionSet {
+        self.0.actions()
+    }
+    fn step(
+        &mut self,
+        command: &horde_twin::robot::Command,
+    ) -> Result<horde_twin::robot::Observation, horde_twin::robot::RobotError> {
+        self.0.step(command)
+    }
+    fn observe(&mut self) -> Result<horde_twin::robot::Observation, horde_twin::robot::RobotError> {
+        self.0.observe()
+    }
+    fn missed_cycles(&self) -> u64 {
+        self.0.missed_cycles()
+    }
+}
+
+/// `horde twin create --oi-pty | --oi-tcp ADDR`.
+fn twin(args: &cli::TwinArgs) -> Result<ExitCode> {
+    use horde_twin::drivers::{KinematicCreate, VirtualCreate, VirtualCreateOptions};
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    if args.robot != "create" {
+        bail!(
+            "`horde twin {}`: only `create` is served (the Critterbot's wire protocol is not \
+             implemented; see the `drivers::critterbot` docs)",
+            args.robot
+        );
+    }
+    if !horde_twin::oi::BaudRate::ALL
+        .iter()
+        .any(|b| b.bits_per_second() == args.baud)
+    {
+        bail!("--baud {} is not a rate of the Open Interface", args.baud);
+    }
+    let robot: Boxed = match args.model.as_str() {
+        "kinematic" => Boxed(Box::new(KinematicCreate::in_small_pen())),
+        "sim" => Boxed(scenario::build_robot(
+            &scenario::RobotSpec::Simulated {
+                kind: scenario::SimulatedKind::Create,
+                control_period: horde_twin::robot::CREATE_CYCLE_SECONDS,
+            },
+            args.seed,
+        )?),
+        other => bail!("--model {other}: allowed `kinematic`, `sim`"),
+    };
+    let options = VirtualCreateOptions {
+        baud: args.baud,
+        wait_after_hangup: args.oi_pty,
+        ..VirtualCreateOptions::default()
+    };
+    let mut twin = VirtualCreate::new(robot, options)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    if let Some(seconds) = args.seconds {
+        if !(seconds.is_finite() && seconds > 0.0) {
+            bail!("--seconds {seconds}: it must be a positive number");
+        }
+        let stop = Arc::clone(&stop);
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_secs_f64(seconds));
+            stop.store(true, Ordering::SeqCst);
+        });
+    }
+    let mut out = std::io::stdout();
+    if args.oi_pty {
+        let (mut master, slave) =
+            serialport::TTYPort::pair().context("cannot open a pseudo-terminal")?;
+        let path =
+            serialport::SerialPort::name(&slave).context("the pseudo-terminal has no path")?;
+        // The client opens the path itself; until it does, the twin waits.
+        drop(slave);
+        writeln!(out, "{path}")?;
+        out.flush()?;
+        tracing::info!("serving the virtual Create on {path} at {} baud", args.baud);
+        twin.serve(&mut master, &stop)?;
+    } else {
+        let spec = args.oi_tcp.as_deref().unwrap_or_default();
+        let addr = if spec.contains(':') {
+            spec.to_owned()
+        } else {
+            format!("127.0.0.1:{spec}")
+        };
+        let listener = std::net::TcpListener::bind(&addr)
+            .with_context(|| format!("cannot listen on {addr}"))?;
+        writeln!(out, "{}", listener.local_addr()?)?;
+        out.flush()?;
+        twin.serve_listener(&listener, &stop)?;
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -213,13 +213,10 @@ impl<R: Robot> VirtualCreate<R> {
             // Send what the line has carried since the last round, at 10 bits a byte; an idle
             // line saves up no time.
             let now = Instant::now();
-            if !outgoing.is_empty() {
+            if outgoing.is_empty() {
+                line_free_at = line_free_at.max(now);
+            } else {
                 let byte_time = Duration::from_secs_f64(10.0 / f64::from(self.baud.max(1)));
-                if let Some(earliest) = now.checked_sub(POLL)
-                    && line_free_at < earliest
-                {
-                    line_free_at = earliest;
-                }
                 if line_free_at <= now {
                     let since = now.duration_since(line_free_at);
                     let n = ((since.as_secs_f64() / byte_time.as_secs_f64()).ceil() as usize)

@@ -20,7 +20,7 @@ use toml::Spanned;
 use super::behaviour::{BehaviourSpec, WallFollower};
 use super::error::{ScenarioError, SourceText};
 use super::log::{LogData, ReadOptions};
-use super::robots::{LegendSource, Replay, RobotSpec, SimulatedKind};
+use super::robots::{LegendSource, Replay, RobotSpec, SerialSpec, SerialTarget, SimulatedKind};
 use super::schema::*;
 use crate::horde::features::{
     self, ChannelRange, FeatureFunction, FeatureSpec, PREDICTION_PREFIX, PassThrough, TilingGroup,
@@ -182,7 +182,7 @@ impl Scenario {
     pub fn replay(&self) -> Option<&Replay> {
         match &self.robot {
             RobotSpec::Replay(r) => Some(r),
-            RobotSpec::Simulated { .. } => None,
+            RobotSpec::Simulated { .. } | RobotSpec::Serial(_) => None,
         }
     }
 
@@ -194,6 +194,7 @@ impl Scenario {
             .map_or("a varying number".to_owned(), |a| a.to_string());
         let robot = match &self.robot {
             RobotSpec::Simulated { kind, .. } => format!("simulated {}", kind.name()),
+            RobotSpec::Serial(spec) => format!("the Create on {}", spec.target.describe()),
             RobotSpec::Replay(r) => format!(
                 "replay of {} ({} rows, legend {})",
                 r.log.path.display(),
@@ -378,7 +379,7 @@ impl<'a> Validator<'a> {
         let (robot_spec, legend, actions, control_period) = robot;
         let replay = match &robot_spec {
             RobotSpec::Replay(r) => Some(Arc::clone(r)),
-            RobotSpec::Simulated { .. } => None,
+            RobotSpec::Simulated { .. } | RobotSpec::Serial(_) => None,
         };
 
         let ticks = self.length(
@@ -542,20 +543,39 @@ impl<'a> Validator<'a> {
         let kind = r.kind.get_ref().as_str();
         let simulated = match kind {
             "critterbot" => Some(SimulatedKind::Critterbot),
-            "create" => Some(SimulatedKind::Create),
+            "create" | "create-serial" => Some(SimulatedKind::Create),
             "replay" => None,
             other => {
                 return Err(self.err(
                     r.kind.span(),
                     format!(
                         "unknown robot kind `{other}`: allowed: `critterbot`, `create` (simulated), \
-                         `replay` (a recorded log)"
+                         `create-serial` (the Create's serial driver), `replay` (a recorded log)"
                     ),
                 ));
             }
         };
         if let Some(log) = &self.overrides.replay_log {
             return self.replay(raw, log.clone(), None, control_period, simulated);
+        }
+        let serial_only: [(&str, Option<Range<usize>>); 4] = [
+            ("port", r.port.as_ref().map(Spanned::span)),
+            ("baud", r.baud.as_ref().map(Spanned::span)),
+            ("tcp", r.tcp.as_ref().map(Spanned::span)),
+            ("mode", r.mode.as_ref().map(Spanned::span)),
+        ];
+        if kind != "create-serial" {
+            for (key, span) in &serial_only {
+                if let Some(span) = span {
+                    return Err(self.err(
+                        span.clone(),
+                        format!(
+                            "`{key}` applies only to `kind = \"create-serial\"` (the serial \
+                             driver of the Create)"
+                        ),
+                    ));
+                }
+            }
         }
         match simulated {
             Some(sim) => {
@@ -597,6 +617,8 @@ impl<'a> Validator<'a> {
                     SimulatedKind::Create => (create_legend(), create_actions(), 0.03),
                 };
                 let period = match control_period {
+                    // A real robot's learning step: 30 ms by default, as in thesis §9.
+                    None if kind == "create-serial" => 0.03,
                     Some(p) => {
                         let v = *p.get_ref();
                         if !(v.is_finite() && v >= legend.cycle_seconds()) {
@@ -613,6 +635,10 @@ impl<'a> Validator<'a> {
                     }
                     None => default_period,
                 };
+                if kind == "create-serial" {
+                    let spec = self.serial(raw, period)?;
+                    return Ok((RobotSpec::Serial(spec), legend, actions, period));
+                }
                 Ok((
                     RobotSpec::Simulated {
                         kind: sim,
@@ -635,6 +661,89 @@ impl<'a> Validator<'a> {
                 self.replay(raw, path, Some(log.span()), control_period, None)
             }
         }
+    }
+
+    /// `kind = "create-serial"`: `port` (with `baud`) or `tcp`, and `mode`.
+    fn serial(&self, raw: &Spanned<RawRobot>, control_period: f64) -> Result2<SerialSpec> {
+        let r = raw.get_ref();
+        let target = match (&r.port, &r.tcp) {
+            (Some(port), None) => {
+                let baud = match &r.baud {
+                    None => 57_600,
+                    Some(b) => {
+                        let v = *b.get_ref();
+                        let allowed = crate::oi::BaudRate::ALL.map(|b| b.bits_per_second());
+                        match u32::try_from(v) {
+                            Ok(v) if allowed.contains(&v) => v,
+                            _ => {
+                                return Err(self.err(
+                                    b.span(),
+                                    format!(
+                                        "`baud` = {v} is not a rate of the Open Interface: \
+                                         allowed {}",
+                                        allowed.map(|a| a.to_string()).join(", ")
+                                    ),
+                                ));
+                            }
+                        }
+                    }
+                };
+                if port.get_ref().trim().is_empty() {
+                    return Err(self.err(port.span(), "`port` is empty: name a serial port"));
+                }
+                SerialTarget::Port {
+                    path: port.get_ref().clone(),
+                    baud,
+                }
+            }
+            (None, Some(tcp)) => {
+                if let Some(b) = &r.baud {
+                    return Err(self.err(
+                        b.span(),
+                        "`baud` applies to a serial `port`, not to a `tcp` address",
+                    ));
+                }
+                let addr = tcp.get_ref();
+                let valid = addr
+                    .rsplit_once(':')
+                    .is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok());
+                if !valid {
+                    return Err(self.err(
+                        tcp.span(),
+                        format!("`tcp` = \"{addr}\" is not an address: write HOST:PORT, e.g. \"127.0.0.1:5000\""),
+                    ));
+                }
+                SerialTarget::Tcp(addr.clone())
+            }
+            (Some(_), Some(tcp)) => {
+                return Err(self.err(
+                    tcp.span(),
+                    "`port` and `tcp` both given: a `create-serial` robot is on one of them",
+                ));
+            }
+            (None, None) => {
+                return Err(self.err(
+                    raw.span(),
+                    "a `create-serial` robot needs `port = \"/dev/ttyUSB0\"` (and optionally \
+                     `baud`) or `tcp = \"HOST:PORT\"`",
+                ));
+            }
+        };
+        let mode = match r.mode.as_ref().map(|m| (m, m.get_ref().as_str())) {
+            None | Some((_, "safe")) => crate::drivers::DriveMode::Safe,
+            Some((_, "full")) => crate::drivers::DriveMode::Full,
+            Some((m, other)) => {
+                return Err(self.err(
+                    m.span(),
+                    format!("unknown OI mode `{other}`: allowed `safe`, `full`"),
+                ));
+            }
+        };
+        Ok(SerialSpec {
+            target,
+            mode,
+            control_period,
+        })
     }
 
     fn replay(

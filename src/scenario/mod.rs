@@ -28,7 +28,8 @@ pub use config::{
 };
 pub use error::{RunError, ScenarioError};
 pub use robots::{
-    LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SimulatedKind, build_robot,
+    LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SerialSpec, SerialTarget,
+    SimulatedKind, build_robot,
 };
 pub use runner::{
     NoProgress, Progress, ProgressStatus, RunFile, RunOptions, RunOutcome, run, run_with_robot,

@@ -97,6 +97,70 @@ pub enum RobotSpec {
     },
     /// A log, replayed row by row.
     Replay(Arc<Replay>),
+    /// The iRobot Create through its serial driver (`kind = "create-serial"`): a real robot, or
+    /// the twin's virtual Create on a pseudo-terminal or a socket.
+    Serial(SerialSpec),
+}
+
+/// Where a `create-serial` robot is, and how it is driven.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SerialSpec {
+    pub target: SerialTarget,
+    pub mode: crate::drivers::DriveMode,
+    pub control_period: f64,
+}
+
+/// A serial port or a TCP address.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SerialTarget {
+    Port { path: String, baud: u32 },
+    Tcp(String),
+}
+
+impl SerialTarget {
+    /// The link the driver opens.
+    pub fn link(&self) -> std::io::Result<Box<dyn crate::drivers::Link>> {
+        Ok(match self {
+            SerialTarget::Port { path, baud } => {
+                Box::new(crate::drivers::SerialLink::new(path.clone(), *baud))
+            }
+            SerialTarget::Tcp(addr) => Box::new(crate::drivers::TcpLink::new(addr)?),
+        })
+    }
+
+    /// In words, for messages.
+    pub fn describe(&self) -> String {
+        match self {
+            SerialTarget::Port { path, baud } => format!("serial port {path} at {baud} baud"),
+            SerialTarget::Tcp(addr) => format!("tcp {addr}"),
+        }
+    }
+}
+
+/// A robot on the other end of a cable carries out no world events: the default refusal.
+impl ScenarioRobot for crate::drivers::CreateDriver {}
+
+/// The kinematic Create has no lamps, loads or floors to change.
+impl ScenarioRobot for crate::drivers::KinematicCreate {}
+
+/// Opens the serial driver a scenario names.
+fn build_serial(spec: &SerialSpec) -> Result<Box<dyn ScenarioRobot>, RobotError> {
+    let device = |message: String| RobotError::Device {
+        robot: "create".into(),
+        message,
+    };
+    let link = spec
+        .target
+        .link()
+        .map_err(|e| device(format!("{}: {e}", spec.target.describe())))?;
+    let options = crate::drivers::CreateDriverOptions {
+        mode: spec.mode,
+        control_period: spec.control_period,
+        ..crate::drivers::CreateDriverOptions::default()
+    };
+    let driver =
+        crate::drivers::CreateDriver::connect(link, options).map_err(|e| device(e.to_string()))?;
+    Ok(Box::new(driver))
 }
 
 /// Builds the robot a scenario names. `seed` seeds whatever is random in a simulated world.
@@ -135,6 +199,7 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
             message: "the simulator has no model of this robot yet".into(),
         }),
         RobotSpec::Replay(replay) => Ok(Box::new(ReplayRobot::new(Arc::clone(replay)))),
+        RobotSpec::Serial(spec) => build_serial(spec),
     }
 }
 

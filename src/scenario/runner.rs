@@ -390,6 +390,7 @@ pub fn run_with_robot(
         robot: match &scenario.robot {
             RobotSpec::Simulated { kind, .. } => kind.name().to_owned(),
             RobotSpec::Replay(r) => format!("replay of {}", r.log.path.display()),
+            RobotSpec::Serial(spec) => format!("create on {}", spec.target.describe()),
         },
         fast_demons: (0..horde.len())
             .filter(|&k| horde.is_fast(DemonId(k)))

@@ -66,6 +66,14 @@ pub(crate) struct RawRobot {
     pub channels: Option<Vec<Spanned<RawChannel>>>,
     /// Replay: the names of the discrete actions, in index order.
     pub actions: Option<Vec<Spanned<String>>>,
+    /// `create-serial`: the serial port (`/dev/ttyUSB0`, or the twin's pseudo-terminal).
+    pub port: Option<Spanned<String>>,
+    /// `create-serial`: the port's baud rate (default 57600).
+    pub baud: Option<Spanned<i64>>,
+    /// `create-serial`: a TCP address instead of a port (`127.0.0.1:5000`).
+    pub tcp: Option<Spanned<String>>,
+    /// `create-serial`: the OI mode, `safe` (default) or `full`.
+    pub mode: Option<Spanned<String>>,
 }
 
 /// One channel of an inline legend.
