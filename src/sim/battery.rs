@@ -113,6 +113,8 @@ pub(crate) struct Battery {
     pub charge: f64,
     /// The last bus voltage, V.
     pub bus_voltage: f64,
+    /// The pack's last current, A: > 0 charging, < 0 discharging.
+    pub current: f64,
     pub on_charger: bool,
     pub state: ChargeState,
 }
@@ -122,6 +124,7 @@ impl Battery {
         let mut b = Self {
             charge: params.initial_charge,
             bus_voltage: 0.0,
+            current: 0.0,
             on_charger: false,
             state: ChargeState::NotCharging,
         };
@@ -155,6 +158,7 @@ impl Battery {
             };
             self.charge = (self.charge + current * dt / coulombs).min(1.0);
             self.bus_voltage = ocv + params.internal_resistance * current;
+            self.current = current;
         } else {
             self.state = ChargeState::NotCharging;
             // The bus current solves I = I_e + P/(η·(OCV − R·I)); one fixed-point pass from the
@@ -163,6 +167,7 @@ impl Battery {
             let current = params.electronics_current + motor_power / (params.driver_efficiency * v);
             self.charge = (self.charge - current * dt / coulombs).max(0.0);
             self.bus_voltage = (ocv - params.internal_resistance * current).max(0.0);
+            self.current = -current;
         }
     }
 }

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::battery::BatteryParams;
+use super::create_config::CreateParams;
 use super::error::SimError;
 use super::motor::{MotorParams, PidParams, ThermalParams};
 
@@ -271,14 +272,17 @@ impl IrDistanceParams {
     }
 }
 
-/// Everything the simulated Critterbot needs besides its pen and its URDF.
+/// Everything a simulated robot needs besides its pen and its URDF: the shared fields (seed,
+/// control period, start, realism), the Critterbot's (noise, motors, thermal model, battery,
+/// PID, IR distance response) and, in `create`, the Create's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
     /// Seeds the noise and the realism draws: the same seed gives the same stream, bit for bit.
     pub seed: u64,
     /// How long one [`Robot::step`](crate::robot::Robot::step) lasts, s: a positive multiple of
-    /// the 10 ms sensor cycle (0.1 in the nexting experiment).
+    /// the robot's sensor cycle, 10 ms on the Critterbot (0.1 in the nexting experiment), 15 ms
+    /// on the Create (0.03 in the UDE experiment).
     pub control_period: f64,
     /// Where the robot starts.
     pub start: Pose2,
@@ -289,6 +293,8 @@ pub struct SimConfig {
     pub battery: BatteryParams,
     pub pid: PidParams,
     pub ir_distance: IrDistanceParams,
+    /// The simulated Create's own parameters.
+    pub create: CreateParams,
 }
 
 impl Default for SimConfig {
@@ -305,6 +311,7 @@ impl Default for SimConfig {
             battery: BatteryParams::default(),
             pid: PidParams::default(),
             ir_distance: IrDistanceParams::default(),
+            create: CreateParams::default(),
         }
     }
 }
@@ -329,7 +336,24 @@ impl SimConfig {
                 enabled: false,
                 ..ThermalParams::default()
             },
+            create: CreateParams::ideal(),
             ..Self::default()
+        }
+    }
+
+    /// The defaults for the Create with `seed`: one 15 ms sensor cycle per control period.
+    pub fn create(seed: u64) -> Self {
+        Self {
+            control_period: crate::robot::CREATE_CYCLE_SECONDS,
+            ..Self::with_seed(seed)
+        }
+    }
+
+    /// [`ideal`](Self::ideal) for the Create: one 15 ms sensor cycle per control period.
+    pub fn create_ideal(seed: u64) -> Self {
+        Self {
+            control_period: crate::robot::CREATE_CYCLE_SECONDS,
+            ..Self::ideal(seed)
         }
     }
 
@@ -339,9 +363,21 @@ impl SimConfig {
         self
     }
 
-    /// Checks every parameter; the error names the first bad field.
+    /// Checks every parameter for the Critterbot; the error names the first bad field.
     pub fn check(&self) -> Result<(), SimError> {
-        let cycles = self.control_period / crate::robot::CRITTERBOT_CYCLE_SECONDS;
+        self.check_control_period(crate::robot::CRITTERBOT_CYCLE_SECONDS, "Critterbot")?;
+        self.check_common()
+    }
+
+    /// Checks every parameter for the Create (its control period a multiple of 15 ms).
+    pub fn check_for_create(&self) -> Result<(), SimError> {
+        self.check_control_period(crate::robot::CREATE_CYCLE_SECONDS, "Create")?;
+        self.check_common()?;
+        self.create.check()
+    }
+
+    fn check_control_period(&self, cycle: f64, robot: &str) -> Result<(), SimError> {
+        let cycles = self.control_period / cycle;
         if !(self.control_period.is_finite()
             && cycles >= 0.999
             && (cycles - cycles.round()).abs() < 1e-6)
@@ -349,9 +385,16 @@ impl SimConfig {
             return Err(SimError::config(
                 "control_period",
                 self.control_period,
-                "it must be a positive multiple of the 10 ms sensor cycle",
+                &format!(
+                    "it must be a positive multiple of the {robot}'s {} ms sensor cycle",
+                    (cycle * 1000.0).round()
+                ),
             ));
         }
+        Ok(())
+    }
+
+    fn check_common(&self) -> Result<(), SimError> {
         for (field, v) in [
             ("start.x", self.start.x),
             ("start.y", self.start.y),

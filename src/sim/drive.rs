@@ -65,7 +65,7 @@ fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// Solves `a x = b` for a symmetric positive definite 3×3 `a` (Cholesky).
-fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
+pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
     let l00 = a[0][0].sqrt();
     let l10 = a[1][0] / l00;
     let l20 = a[2][0] / l00;

@@ -16,6 +16,15 @@
 //!   [`critterbot_legend`](crate::robot::critterbot_legend) from physical models (see
 //!   `sensors`). [`SimConfig`] holds every parameter; [`SimConfig::ideal`] switches noise and
 //!   imperfections off. The same seed gives the same observation stream, bit for bit.
+//! - [`CreateModel`] is the iRobot Create read from `urdf/create.urdf`: the round body with its
+//!   cargo bay, two drive wheels on one axle, the caster, and the bumper, cliff, wall, beacon
+//!   receiver and camera mounts. [`SimCreate`] implements [`Robot`](crate::robot::Robot) with
+//!   [`create_legend`](crate::robot::create_legend): differential drive under Drive Direct with
+//!   the firmware's velocity control, tyre slip, a cargo load that makes turning draw more
+//!   current, bumpers from contacts, wheel drops, the side wall and cliff sensors (the tape),
+//!   the Home Base's beacon codes, odometry, a battery that drains and charges on the dock, all
+//!   in 15 ms packets; [`CameraPose`] is where its camera looks, for a renderer. Its parameters
+//!   are [`SimConfig`]'s `create` table ([`CreateParams`]).
 //! - [`RightWallFollower`] and [`RandomWithPersistence`] are behaviours that need only the
 //!   observation (and an RNG).
 //!
@@ -25,6 +34,9 @@
 mod battery;
 mod behaviour;
 mod config;
+mod create;
+mod create_config;
+mod create_model;
 mod critterbot;
 mod drive;
 mod error;
@@ -37,6 +49,11 @@ mod world;
 pub use battery::{BatteryParams, ChargeState};
 pub use behaviour::{RandomWithPersistence, RightWallFollower, WallFollowerParams};
 pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
+pub use create::{BUMPER_OVERLAP_DEG, CameraPose, SimCreate};
+pub use create_config::{
+    BeaconParams, CliffSensorParams, CreateNoiseParams, CreateParams, WallSensorParams,
+};
+pub use create_model::{CREATE_URDF, CameraMount, CreateModel, DriveWheel};
 pub use critterbot::SimCritterbot;
 pub use error::SimError;
 pub use model::{CRITTERBOT_URDF, CritterbotModel, Mount, Wheel};

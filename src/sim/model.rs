@@ -26,9 +26,9 @@ pub const CRITTERBOT_URDF: &str = include_str!("../../urdf/critterbot.urdf");
 pub(crate) type V3 = [f64; 3];
 
 /// A rotation matrix, rows.
-type M3 = [[f64; 3]; 3];
+pub(super) type M3 = [[f64; 3]; 3];
 
-fn mat_vec(m: &M3, v: V3) -> V3 {
+pub(super) fn mat_vec(m: &M3, v: V3) -> V3 {
     [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
 }
 
@@ -56,9 +56,9 @@ fn rpy_matrix(rpy: V3) -> M3 {
 
 /// A rigid transform, f64.
 #[derive(Clone, Copy, Debug)]
-struct Frame {
-    rotation: M3,
-    translation: V3,
+pub(super) struct Frame {
+    pub rotation: M3,
+    pub translation: V3,
 }
 
 impl Frame {
@@ -67,7 +67,7 @@ impl Frame {
         translation: [0.0; 3],
     };
 
-    fn from_urdf(pose: &urdf_rs::Pose) -> Self {
+    pub fn from_urdf(pose: &urdf_rs::Pose) -> Self {
         Frame {
             rotation: rpy_matrix(pose.rpy.0),
             translation: pose.xyz.0,
@@ -75,12 +75,265 @@ impl Frame {
     }
 
     /// `self ∘ child`.
-    fn then(&self, child: &Frame) -> Frame {
+    pub fn then(&self, child: &Frame) -> Frame {
         let t = mat_vec(&self.rotation, child.translation);
         Frame {
             rotation: mat_mul(&self.rotation, &child.rotation),
             translation: [0, 1, 2].map(|i| self.translation[i] + t[i]),
         }
+    }
+}
+
+/// A parsed URDF with its single root link: the pieces both robots' models share.
+pub(super) struct UrdfTree {
+    pub robot: urdf_rs::Robot,
+    pub root: usize,
+    source_name: String,
+}
+
+impl UrdfTree {
+    /// Parses `text` and checks that every joint names known links and that exactly one link
+    /// is nobody's child (the root).
+    pub fn parse(text: &str, source_name: &str) -> Result<Self, SimError> {
+        let err = |m: String| SimError::urdf(source_name, m);
+        let robot = urdf_rs::read_from_string(text).map_err(|e| err(e.to_string()))?;
+        let link_index = |name: &str| robot.links.iter().position(|l| l.name == name);
+        for joint in &robot.joints {
+            for end in [&joint.parent.link, &joint.child.link] {
+                if link_index(end).is_none() {
+                    return Err(err(format!(
+                        "joint `{}` names link `{end}`, which is not defined",
+                        joint.name
+                    )));
+                }
+            }
+        }
+        let roots: Vec<usize> = (0..robot.links.len())
+            .filter(|&i| {
+                !robot
+                    .joints
+                    .iter()
+                    .any(|j| j.child.link == robot.links[i].name)
+            })
+            .collect();
+        let [root] = roots[..] else {
+            return Err(err(format!(
+                "a robot needs exactly one root link, but it has {}",
+                roots.len()
+            )));
+        };
+        Ok(Self {
+            robot,
+            root,
+            source_name: source_name.to_owned(),
+        })
+    }
+
+    /// An error about this file.
+    pub fn error(&self, message: impl Into<String>) -> SimError {
+        SimError::urdf(&self.source_name, message)
+    }
+
+    pub fn root_name(&self) -> &str {
+        &self.robot.links[self.root].name
+    }
+
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.robot.links.iter().position(|l| l.name == name)
+    }
+
+    /// The pose of a link in the root frame, through its chain of joints.
+    pub fn frame_of(&self, name: &str) -> Result<Frame, SimError> {
+        let mut frame = Frame::IDENTITY;
+        let mut current = name.to_owned();
+        for _ in 0..=self.robot.joints.len() {
+            if current == self.root_name() {
+                return Ok(frame);
+            }
+            let joint = self
+                .robot
+                .joints
+                .iter()
+                .find(|j| j.child.link == current)
+                .ok_or_else(|| {
+                    self.error(format!("link `{current}` is not attached to the robot"))
+                })?;
+            frame = Frame::from_urdf(&joint.origin).then(&frame);
+            current = joint.parent.link.clone();
+        }
+        Err(self.error(format!("the joints above link `{name}` form a loop")))
+    }
+
+    /// The sensor frame `name`: where it sits and where its +x looks, in the root frame.
+    pub fn mount(&self, name: &str) -> Result<Mount, SimError> {
+        if self.link_index(name).is_none() {
+            return Err(self.error(format!("it has no sensor frame `{name}`")));
+        }
+        let f = self.frame_of(name)?;
+        Ok(Mount {
+            position: f.translation,
+            direction: [f.rotation[0][0], f.rotation[1][0], f.rotation[2][0]],
+        })
+    }
+
+    /// The root link's mass (kg), yaw inertia about the centre of mass (kg·m²) and centre of
+    /// mass (root frame, m). Errors: a mass or yaw inertia that is not positive.
+    pub fn root_inertial(&self) -> Result<(f64, f64, V3), SimError> {
+        let inertial = &self.robot.links[self.root].inertial;
+        let mass = inertial.mass.value;
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(self.error(format!("the root link's mass is {mass}: it must be > 0")));
+        }
+        let com_frame = Frame::from_urdf(&inertial.origin);
+        let t = &inertial.inertia;
+        let i = [
+            [t.ixx, t.ixy, t.ixz],
+            [t.ixy, t.iyy, t.iyz],
+            [t.ixz, t.iyz, t.izz],
+        ];
+        // The yaw inertia: ẑᵀ R I Rᵀ ẑ with R the inertial frame's rotation.
+        let rz = [
+            com_frame.rotation[2][0],
+            com_frame.rotation[2][1],
+            com_frame.rotation[2][2],
+        ];
+        let irz = mat_vec(&i, rz);
+        let yaw_inertia = rz[0] * irz[0] + rz[1] * irz[1] + rz[2] * irz[2];
+        if !(yaw_inertia.is_finite() && yaw_inertia > 0.0) {
+            return Err(self.error(format!(
+                "the root link's yaw inertia is {yaw_inertia}: it must be > 0"
+            )));
+        }
+        Ok((mass, yaw_inertia, com_frame.translation))
+    }
+
+    /// The chassis: rapier-urdf's body and colliders for the root link, and the farthest
+    /// point of its colliders from the root origin, horizontally (m). It stays upright and on
+    /// the floor (only x, y and yaw move), and never sleeps.
+    pub fn chassis(&self) -> Result<(RigidBody, Vec<Collider>, f64), SimError> {
+        let options = UrdfLoaderOptions {
+            rigid_body_blueprint: RigidBodyBuilder::dynamic()
+                .can_sleep(false)
+                .enabled_translations(true, true, false)
+                .enabled_rotations(false, false, true),
+            collider_blueprint: ColliderBuilder::default()
+                .density(0.0)
+                .friction(0.3)
+                .restitution(0.0),
+            ..UrdfLoaderOptions::default()
+        };
+        let loaded = UrdfRobot::from_robot(&self.robot, options, Path::new("."));
+        let base = loaded
+            .links
+            .into_iter()
+            .find(|l| l.urdf_link_index == self.root)
+            .ok_or_else(|| self.error("rapier-urdf dropped the root link"))?;
+        if base.colliders.is_empty() {
+            return Err(self.error(format!(
+                "the root link `{}` needs collision shapes (the body's)",
+                self.root_name()
+            )));
+        }
+        let colliders: Vec<Collider> = base.colliders.into_iter().map(|c| c.collider).collect();
+        let mut reach: f64 = 0.0;
+        for c in &colliders {
+            let aabb = c.compute_aabb();
+            for x in [aabb.mins.x, aabb.maxs.x] {
+                for y in [aabb.mins.y, aabb.maxs.y] {
+                    reach = reach.max((f64::from(x).powi(2) + f64::from(y).powi(2)).sqrt());
+                }
+            }
+        }
+        Ok((base.body, colliders, reach))
+    }
+}
+
+/// A continuous wheel joint on the root link, read from its URDF.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct WheelJoint {
+    /// The joint's frame in the root frame.
+    pub frame: Frame,
+    /// The unit rotation axis, root frame.
+    pub axis: V3,
+    /// The radius of the child link's cylinder collision shape, m.
+    pub radius: f64,
+    /// The child link's moment of inertia about the axle, kg·m².
+    pub inertia: f64,
+    /// `<dynamics friction>` (N·m) and `damping` (N·m·s/rad).
+    pub friction: f64,
+    pub damping: f64,
+}
+
+impl UrdfTree {
+    /// The continuous joint `joint_name`, hanging from the root, with a cylinder wheel.
+    pub fn wheel(&self, joint_name: &str) -> Result<WheelJoint, SimError> {
+        let joint = self
+            .robot
+            .joints
+            .iter()
+            .find(|j| j.name == joint_name)
+            .ok_or_else(|| self.error(format!("it has no joint `{joint_name}`")))?;
+        if !matches!(joint.joint_type, urdf_rs::JointType::Continuous) {
+            return Err(self.error(format!("joint `{joint_name}` must be continuous")));
+        }
+        if joint.parent.link != self.root_name() {
+            return Err(self.error(format!(
+                "joint `{joint_name}` must hang from the root link `{}`",
+                self.root_name()
+            )));
+        }
+        let frame = Frame::from_urdf(&joint.origin);
+        let axis = mat_vec(&frame.rotation, joint.axis.xyz.0);
+        let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+        if norm == 0.0 || !norm.is_finite() {
+            return Err(self.error(format!("joint `{joint_name}` has a zero axis")));
+        }
+        let axis = axis.map(|a| a / norm);
+        let link = &self.robot.links[self
+            .link_index(&joint.child.link)
+            .expect("checked at parse")];
+        let radius = link
+            .collision
+            .iter()
+            .find_map(|c| match c.geometry {
+                urdf_rs::Geometry::Cylinder { radius, .. } => Some(radius),
+                _ => None,
+            })
+            .filter(|r| r.is_finite() && *r > 0.0)
+            .ok_or_else(|| {
+                self.error(format!(
+                    "wheel link `{}` needs a cylinder collision shape (its radius is the wheel's)",
+                    link.name
+                ))
+            })?;
+        // Its inertia about the axle: aᵀ I a with a the axis in the child's frame.
+        let a = joint.axis.xyz.0;
+        let a = a.map(|v| v / norm);
+        let t = &link.inertial.inertia;
+        let m = [
+            [t.ixx, t.ixy, t.ixz],
+            [t.ixy, t.iyy, t.iyz],
+            [t.ixz, t.iyz, t.izz],
+        ];
+        let ia = mat_vec(&m, a);
+        let inertia = a[0] * ia[0] + a[1] * ia[1] + a[2] * ia[2];
+        let (friction, damping) = joint
+            .dynamics
+            .as_ref()
+            .map_or((0.0, 0.0), |d| (d.friction, d.damping));
+        if !(friction >= 0.0 && damping >= 0.0 && inertia >= 0.0) {
+            return Err(self.error(format!(
+                "joint `{joint_name}`: friction, damping and the wheel's inertia must be ≥ 0"
+            )));
+        }
+        Ok(WheelJoint {
+            frame,
+            axis,
+            radius,
+            inertia,
+            friction,
+            damping,
+        })
     }
 }
 
@@ -159,62 +412,11 @@ impl CritterbotModel {
     /// Builds the model from URDF text; `source_name` starts every error message.
     pub fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, SimError> {
         let err = |m: String| SimError::urdf(source_name, m);
-        let robot = urdf_rs::read_from_string(text).map_err(|e| err(e.to_string()))?;
-        let link_index = |name: &str| robot.links.iter().position(|l| l.name == name);
-        for joint in &robot.joints {
-            for end in [&joint.parent.link, &joint.child.link] {
-                if link_index(end).is_none() {
-                    return Err(err(format!(
-                        "joint `{}` names link `{end}`, which is not defined",
-                        joint.name
-                    )));
-                }
-            }
-        }
-        let roots: Vec<usize> = (0..robot.links.len())
-            .filter(|&i| {
-                !robot
-                    .joints
-                    .iter()
-                    .any(|j| j.child.link == robot.links[i].name)
-            })
-            .collect();
-        let [root] = roots[..] else {
-            return Err(err(format!(
-                "a robot needs exactly one root link, but it has {}",
-                roots.len()
-            )));
-        };
-        let root_name = robot.links[root].name.clone();
-
-        // The pose of a link in the root frame, through its chain of joints.
-        let frame_of = |name: &str| -> Result<Frame, SimError> {
-            let mut frame = Frame::IDENTITY;
-            let mut current = name.to_owned();
-            for _ in 0..=robot.joints.len() {
-                if current == root_name {
-                    return Ok(frame);
-                }
-                let joint = robot
-                    .joints
-                    .iter()
-                    .find(|j| j.child.link == current)
-                    .ok_or_else(|| err(format!("link `{current}` is not attached to the robot")))?;
-                frame = Frame::from_urdf(&joint.origin).then(&frame);
-                current = joint.parent.link.clone();
-            }
-            Err(err(format!("the joints above link `{name}` form a loop")))
-        };
-        let mount = |name: &str| -> Result<Mount, SimError> {
-            if link_index(name).is_none() {
-                return Err(err(format!("it has no sensor frame `{name}`")));
-            }
-            let f = frame_of(name)?;
-            Ok(Mount {
-                position: f.translation,
-                direction: [f.rotation[0][0], f.rotation[1][0], f.rotation[2][0]],
-            })
-        };
+        let tree = UrdfTree::parse(text, source_name)?;
+        let robot = &tree.robot;
+        let root_name = tree.root_name().to_owned();
+        let link_index = |name: &str| tree.link_index(name);
+        let mount = |name: &str| tree.mount(name);
         let mounts = |prefix: &str, count: usize| -> Result<Vec<Mount>, SimError> {
             (0..count)
                 .map(|i| mount(&format!("{prefix}_{i}")))
@@ -311,76 +513,16 @@ impl CritterbotModel {
             });
         }
 
-        let inertial = &robot.links[root].inertial;
-        let mass = inertial.mass.value;
-        if !(mass.is_finite() && mass > 0.0) {
-            return Err(err(format!(
-                "the root link's mass is {mass}: it must be > 0"
-            )));
-        }
-        let com_frame = Frame::from_urdf(&inertial.origin);
-        let t = &inertial.inertia;
-        let i = [
-            [t.ixx, t.ixy, t.ixz],
-            [t.ixy, t.iyy, t.iyz],
-            [t.ixz, t.iyz, t.izz],
-        ];
-        // The yaw inertia: ẑᵀ R I Rᵀ ẑ with R the inertial frame's rotation.
-        let rz = [
-            com_frame.rotation[2][0],
-            com_frame.rotation[2][1],
-            com_frame.rotation[2][2],
-        ];
-        let irz = mat_vec(&i, rz);
-        let yaw_inertia = rz[0] * irz[0] + rz[1] * irz[1] + rz[2] * irz[2];
-        if !(yaw_inertia.is_finite() && yaw_inertia > 0.0) {
-            return Err(err(format!(
-                "the root link's yaw inertia is {yaw_inertia}: it must be > 0"
-            )));
-        }
-
-        // The chassis: rapier-urdf's body and colliders for the root link. It stays upright
-        // and on the floor (only x, y and yaw move), and never sleeps.
-        let options = UrdfLoaderOptions {
-            rigid_body_blueprint: RigidBodyBuilder::dynamic()
-                .can_sleep(false)
-                .enabled_translations(true, true, false)
-                .enabled_rotations(false, false, true),
-            collider_blueprint: ColliderBuilder::default()
-                .density(0.0)
-                .friction(0.3)
-                .restitution(0.0),
-            ..UrdfLoaderOptions::default()
-        };
-        let loaded = UrdfRobot::from_robot(&robot, options, Path::new("."));
-        let base = loaded
-            .links
-            .into_iter()
-            .find(|l| l.urdf_link_index == root)
-            .ok_or_else(|| err("rapier-urdf dropped the root link".to_owned()))?;
-        if base.colliders.is_empty() {
-            return Err(err(format!(
-                "the root link `{root_name}` needs collision shapes (the body's)"
-            )));
-        }
-        let colliders: Vec<Collider> = base.colliders.into_iter().map(|c| c.collider).collect();
-        let mut reach: f64 = 0.0;
-        for c in &colliders {
-            let aabb = c.compute_aabb();
-            for x in [aabb.mins.x, aabb.maxs.x] {
-                for y in [aabb.mins.y, aabb.maxs.y] {
-                    reach = reach.max((f64::from(x).powi(2) + f64::from(y).powi(2)).sqrt());
-                }
-            }
-        }
+        let (mass, yaw_inertia, center_of_mass) = tree.root_inertial()?;
+        let (body, colliders, reach) = tree.chassis()?;
 
         Ok(CritterbotModel {
             name: robot.name.clone(),
-            body: base.body,
+            body,
             colliders,
             mass,
             yaw_inertia,
-            center_of_mass: com_frame.translation,
+            center_of_mass,
             wheels: wheels.try_into().expect("three wheels"),
             ir_distance: mounts("ir_distance", 10)?.try_into().expect("ten mounts"),
             light: mounts("light", 4)?.try_into().expect("four mounts"),

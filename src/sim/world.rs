@@ -212,6 +212,16 @@ impl World {
         self.pen.surface(index)
     }
 
+    /// The reflectance of the floor at `(x, y)` as a downward IR sensor sees it: the pen's
+    /// (a tape's where one covers it, else the surface's), or the swapped-in surface's where
+    /// [`set_floor`](Self::set_floor) covered the whole floor.
+    pub fn floor_reflectance(&self, x: f64, y: f64) -> f64 {
+        match self.floor_override {
+            None => self.pen.floor_reflectance(x, y),
+            Some(index) => self.pen.surface(index).reflectance,
+        }
+    }
+
     /// Applies the scripted switches due by `time` and moves the shades' temperatures on by `dt`.
     pub(crate) fn advance_environment(&mut self, time: f64, dt: f64) {
         let data = self.pen.data();
