@@ -138,9 +138,9 @@ pub struct TwinArgs {
     /// The baud rate whose pace the output keeps.
     #[arg(long, default_value_t = 57600)]
     pub baud: u32,
-    /// The robot behind the port: `kinematic` (a disc in a 2 m pen, no physics) or `sim` (the
-    /// physics twin, once the simulator has the Create).
-    #[arg(long, default_value = "kinematic")]
+    /// The robot behind the port: `sim` (the simulated Create in the RLAI pen) or `kinematic`
+    /// (a disc in a 2 m pen, no physics).
+    #[arg(long, default_value = "sim")]
     pub model: String,
     /// Seeds the simulated world (`--model sim`).
     #[arg(long, default_value_t = 0)]

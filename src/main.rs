@@ -276,10 +276,14 @@ fn list(what: Option<&str>) -> Result<ExitCode> {
             critterbot_actions().len()
         );
         println!(
-            "  {:<20} {} channels, {} actions (not simulated yet)",
+            "  {:<20} {} channels, {} actions (simulated)",
             "create",
             create_legend().len(),
             create_actions().len()
+        );
+        println!(
+            "  {:<20} the Create through its serial driver (`port` or `tcp`)",
+            "create-serial"
         );
         println!("  {:<20} a recorded CSV log", "replay");
     }
@@ -478,8 +482,8 @@ fn bench_worker(which: &str, args: &BenchArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// A boxed scenario robot as a plain [`Robot`](horde_twin::robot::Robot), for the virtual port.
-struct Boxed(Box<dyn scenario::ScenarioRobot>);
+/// A boxed robot, for the virtual port.
+struct Boxed(Box<dyn horde_twin::robot::Robot>);
 
 impl horde_twin::robot::Robot for Boxed {
     fn legend(&self) -> &horde_twin::robot::Legend {
@@ -523,13 +527,10 @@ fn twin(args: &cli::TwinArgs) -> Result<ExitCode> {
     }
     let robot: Boxed = match args.model.as_str() {
         "kinematic" => Boxed(Box::new(KinematicCreate::in_small_pen())),
-        "sim" => Boxed(scenario::build_robot(
-            &scenario::RobotSpec::Simulated {
-                kind: scenario::SimulatedKind::Create,
-                control_period: horde_twin::robot::CREATE_CYCLE_SECONDS,
-            },
-            args.seed,
-        )?),
+        "sim" => Boxed(Box::new(
+            horde_twin::sim::SimCreate::in_rlai_pen(horde_twin::sim::SimConfig::create(args.seed))
+                .context("cannot build the simulated Create")?,
+        )),
         other => bail!("--model {other}: allowed `kinematic`, `sim`"),
     };
     let options = VirtualCreateOptions {

@@ -463,7 +463,7 @@ alpha_h = 0.01
 }
 
 #[test]
-fn a_robot_the_simulator_lacks_is_refused() {
+fn the_simulated_create_runs_a_scenario() {
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("create.toml");
     std::fs::write(
@@ -490,14 +490,9 @@ gamma = 0.5
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(code(&o), 2);
-    let err = stderr(&o);
-    assert!(
-        err.contains("create.toml:3:8: robot kind `create`"),
-        "{err}"
-    );
-    assert!(err.contains("is not simulated yet"), "{err}");
-    assert!(!out.exists());
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    assert_eq!(log.lines().count(), 102, "a header and 101 rows");
 }
 
 /// CI's nexting run (SPEC §6 nexting, thesis Fig. 5.6): 2160 TD(λ) demons for 10 simulated

@@ -14,6 +14,7 @@ use horde_twin::drivers::{
 };
 use horde_twin::oi::{self, ChecksumRule, Dialect, encode_stream_frame};
 use horde_twin::robot::{Command, Robot, create_legend};
+use horde_twin::sim::{Pose2, SimConfig, SimCreate};
 
 /// Waits up to a second for `condition` (the twin obeys a command a few milliseconds after the
 /// driver sends it).
@@ -117,13 +118,16 @@ fn tcp_driver(addr: &str, options: CreateDriverOptions) -> CreateDriver {
     CreateDriver::connect(Box::new(TcpLink::new(addr).unwrap()), options).unwrap()
 }
 
+/// The end-to-end check: driver ↔ pseudo-terminal ↔ the simulated Create.
 #[test]
-fn driver_over_a_pseudo_terminal_moves_the_twin() {
+fn driver_over_a_pseudo_terminal_moves_the_simulated_create() {
     let (master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
     let path = serialport::SerialPort::name(&slave).expect("the slave's path");
     drop(slave);
+    let robot = SimCreate::in_rlai_pen(SimConfig::create(3)).unwrap();
+    let start = robot.pose();
     let mut twin = VirtualCreate::new(
-        KinematicCreate::in_small_pen(),
+        robot,
         VirtualCreateOptions {
             wait_after_hangup: true,
             ..VirtualCreateOptions::default()
@@ -152,7 +156,10 @@ fn driver_over_a_pseudo_terminal_moves_the_twin() {
         2.0,
         "the driver put the OI in Safe mode"
     );
-    assert_eq!(get(&first, "BatteryCapacity"), 2700.0, "the twin's battery");
+    assert!(
+        get(&first, "BatteryVoltage") > 10_000.0,
+        "the twin's battery"
+    );
 
     // 0.6 s forward at 200 mm/s.
     let forward = action(&driver, "forward");
@@ -165,9 +172,9 @@ fn driver_over_a_pseudo_terminal_moves_the_twin() {
     assert_eq!(get(&last, "RequestedLeftVelocity"), 200.0);
     assert_eq!(get(&last, "RequestedRightVelocity"), 200.0);
     let velocity = get(&last, "LeftWheelVelocity");
-    assert!((velocity - 200.0).abs() <= 70.0, "measured {velocity} mm/s");
-    // 40 ticks of 15 ms at 0.2 m/s, less the start-up latency of a tick or two.
-    assert!((80.0..=135.0).contains(&distance), "{distance} mm");
+    assert!((velocity - 200.0).abs() <= 80.0, "measured {velocity} mm/s");
+    // 40 ticks of 15 ms at 0.2 m/s, less the start-up latency and the wheels' acceleration.
+    assert!((50.0..=135.0).contains(&distance), "{distance} mm");
 
     let rotate = action(&driver, "rotate_left");
     let mut angle = 0.0;
@@ -191,13 +198,14 @@ fn driver_over_a_pseudo_terminal_moves_the_twin() {
     stop.store(true, Ordering::SeqCst);
     let twin = server.join().unwrap();
     let pose = twin.robot().pose();
-    // The twin moved as far as the driver measured (the odometry is the twin's own, rounded to
-    // the millimetre a frame).
+    // The twin moved about as far as the driver measured (the odometry is the twin's wheel
+    // encoders, which slip a little on the simulated floor) and turned left.
+    let moved = ((pose.x - start.x).powi(2) + (pose.y - start.y).powi(2)).sqrt() * 1000.0;
     assert!(
-        (pose.x * 1000.0 - distance).abs() < 8.0,
-        "{pose:?} vs {distance}"
+        (moved - distance).abs() < 0.25 * distance + 5.0,
+        "{start:?} → {pose:?}: {moved} mm, the driver measured {distance} mm"
     );
-    assert!(pose.theta > 0.05, "{pose:?}");
+    assert!(pose.theta - start.theta > 0.05, "{start:?} → {pose:?}");
     let status = status.lock().unwrap().clone();
     assert!(status.drive_commands.iter().any(|(_, c)| *c
         == oi::Command::DriveDirect {
@@ -365,14 +373,14 @@ fn no_robot_is_a_clear_error() {
 }
 
 /// A virtual Create on a fresh pseudo-terminal, serving `robot` until dropped.
-struct PtyTwin {
+struct PtyTwin<R: Robot + 'static> {
     path: String,
     stop: Arc<AtomicBool>,
-    handle: Option<JoinHandle<VirtualCreate<KinematicCreate>>>,
+    handle: Option<JoinHandle<VirtualCreate<R>>>,
 }
 
-impl PtyTwin {
-    fn start(robot: KinematicCreate) -> PtyTwin {
+impl<R: Robot + 'static> PtyTwin<R> {
+    fn start(robot: R) -> PtyTwin<R> {
         let (master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
         let path = serialport::SerialPort::name(&slave).expect("the slave's path");
         drop(slave);
@@ -398,13 +406,13 @@ impl PtyTwin {
         }
     }
 
-    fn finish(mut self) -> VirtualCreate<KinematicCreate> {
+    fn finish(mut self) -> VirtualCreate<R> {
         self.stop.store(true, Ordering::SeqCst);
         self.handle.take().unwrap().join().unwrap()
     }
 }
 
-impl Drop for PtyTwin {
+impl<R: Robot + 'static> Drop for PtyTwin<R> {
     fn drop(&mut self) {
         self.stop.store(true, Ordering::SeqCst);
         if let Some(h) = self.handle.take() {
@@ -437,8 +445,9 @@ fn bump_scenario(robot: &str, ticks: u64) -> horde_twin::scenario::Scenario {
 
 #[test]
 fn a_learning_scenario_runs_through_the_driver_and_a_pseudo_terminal() {
-    // A 1 m pen: the wall is 0.33 m from the start, so the robot bumps within the run.
-    let twin = PtyTwin::start(KinematicCreate::new(0.015, 1.0).unwrap());
+    // The simulated Create 0.33 m from the pen's east wall, facing it: it bumps within the run.
+    let config = SimConfig::create(5).starting_at(Pose2::new(1.5, 1.0, 0.0));
+    let twin = PtyTwin::start(SimCreate::in_rlai_pen(config).unwrap());
     let scenario = bump_scenario(
         &format!(
             "[robot]\nkind = \"create-serial\"\nport = \"{}\"\n",
@@ -480,7 +489,28 @@ fn a_learning_scenario_runs_through_the_driver_and_a_pseudo_terminal() {
         "the bump demon learned something"
     );
     let twin = twin.finish();
-    assert!(twin.robot().pose().x.abs() + twin.robot().pose().y.abs() > 0.1);
+    let pose = twin.robot().pose();
+    assert!(
+        (pose.x - 1.5).abs() + (pose.y - 1.0).abs() > 0.1,
+        "{pose:?}"
+    );
+}
+
+/// The same scenario against the twin directly: only `[robot]` differs.
+#[test]
+fn the_same_scenario_runs_on_the_simulated_create_directly() {
+    let scenario = bump_scenario("[robot]\nkind = \"create\"\n", 300);
+    let out = tempfile::tempdir().unwrap();
+    let options = horde_twin::scenario::RunOptions {
+        out: out.path().join("run"),
+        realtime: false,
+    };
+    let outcome =
+        horde_twin::scenario::run(&scenario, &options, &mut horde_twin::scenario::NoProgress)
+            .unwrap();
+    assert_eq!(outcome.summary.ticks, 300);
+    assert_eq!(outcome.summary.diverged, 0);
+    assert!(outcome.passed());
 }
 
 #[test]

@@ -40,10 +40,9 @@ impl SimulatedKind {
 }
 
 impl SimulatedKind {
-    /// Whether the simulator has this robot yet. The Critterbot is simulated; the Create is not
-    /// yet, so a scenario with it validates everything else and then stops at its `kind`.
+    /// Whether the simulator has this robot: both robots are simulated.
     pub fn available(self) -> bool {
-        matches!(self, SimulatedKind::Critterbot)
+        matches!(self, SimulatedKind::Critterbot | SimulatedKind::Create)
     }
 }
 
@@ -194,10 +193,21 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
                 })?;
             Ok(Box::new(robot))
         }
-        RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
-            robot: kind.name().to_owned(),
-            message: "the simulator has no model of this robot yet".into(),
-        }),
+        RobotSpec::Simulated {
+            kind: SimulatedKind::Create,
+            control_period,
+        } => {
+            let config = crate::sim::SimConfig {
+                control_period: *control_period,
+                ..crate::sim::SimConfig::create(seed)
+            };
+            let robot =
+                crate::sim::SimCreate::in_rlai_pen(config).map_err(|e| RobotError::Device {
+                    robot: "create".into(),
+                    message: e.to_string(),
+                })?;
+            Ok(Box::new(robot))
+        }
         RobotSpec::Replay(replay) => Ok(Box::new(ReplayRobot::new(Arc::clone(replay)))),
         RobotSpec::Serial(spec) => build_serial(spec),
     }
@@ -285,5 +295,25 @@ impl ScenarioRobot for crate::sim::SimCritterbot {
             }
         };
         result.map_err(|e| device(e.to_string()))
+    }
+}
+
+/// The load of thesis §9: a 5 lb (2.27 kg) weight in the cargo bay.
+pub const CREATE_LOAD_KG: f64 = 2.27;
+
+/// The simulated Create carries out the world events of a scenario.
+impl ScenarioRobot for crate::sim::SimCreate {
+    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
+        let result = match event {
+            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
+            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
+            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
+            WorldEvent::AddLoad => self.set_cargo_mass(CREATE_LOAD_KG),
+            WorldEvent::RemoveLoad => self.set_cargo_mass(0.0),
+        };
+        result.map_err(|e| RobotError::Device {
+            robot: "create".into(),
+            message: e.to_string(),
+        })
     }
 }
