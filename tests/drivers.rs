@@ -719,3 +719,65 @@ fn the_serial_robot_section_is_checked_with_its_place_in_the_file() {
         })
     ));
 }
+
+/// The kinematic Create, whose left cliff sensor sees a drop-off from step `cliff_at` on.
+struct CliffAhead {
+    robot: KinematicCreate,
+    steps: u64,
+    cliff_at: u64,
+}
+
+impl Robot for CliffAhead {
+    fn legend(&self) -> &horde_twin::robot::Legend {
+        self.robot.legend()
+    }
+    fn actions(&self) -> &horde_twin::robot::ActionSet {
+        self.robot.actions()
+    }
+    fn step(
+        &mut self,
+        command: &Command,
+    ) -> Result<horde_twin::robot::Observation, horde_twin::robot::RobotError> {
+        let mut o = self.robot.step(command)?;
+        self.steps += 1;
+        if self.steps >= self.cliff_at {
+            let i = self.robot.legend().index_of("CliffLeft").unwrap();
+            o.values[i] = 1.0;
+        }
+        Ok(o)
+    }
+    fn observe(&mut self) -> Result<horde_twin::robot::Observation, horde_twin::robot::RobotError> {
+        self.robot.observe()
+    }
+}
+
+/// Safe mode stops the wheels at a cliff and falls back to Passive; Full mode drives on.
+#[test]
+fn safe_mode_stops_at_a_cliff_and_full_mode_does_not() {
+    for (mode, stops) in [(131u8, true), (132u8, false)] {
+        let robot = CliffAhead {
+            robot: KinematicCreate::in_small_pen(),
+            steps: 0,
+            cliff_at: 5,
+        };
+        let mut twin = VirtualCreate::new(robot, VirtualCreateOptions::default()).unwrap();
+        // Start, the mode, Drive Direct 200 mm/s on both wheels; then 150 ms of silence.
+        let mut link = Scripted {
+            input: std::io::Cursor::new(vec![128, mode, 145, 0, 200, 0, 200]),
+            idle: 150,
+            output: Vec::new(),
+        };
+        twin.serve(&mut link, &AtomicBool::new(false)).unwrap();
+        let status = twin.status().lock().unwrap().clone();
+        assert!(status.cycles >= 6, "{}", status.cycles);
+        if stops {
+            assert_eq!(status.mode, Some(oi::OiMode::Passive));
+            assert_eq!(status.wheels, (0, 0));
+            assert_eq!(status.safety_stops, 1);
+        } else {
+            assert_eq!(status.mode, Some(oi::OiMode::Full));
+            assert_eq!(status.wheels, (200, 200));
+            assert_eq!(status.safety_stops, 0);
+        }
+    }
+}
