@@ -29,6 +29,10 @@
 //!
 //! Corrupt frames (a bad checksum, an unknown packet id, garbage) are counted and reported as
 //! [`LinkEvent::StreamError`]; the parser resynchronises on the next frame.
+//!
+//! An observation's time is wall-clock seconds since the driver connected. After a Safe-mode
+//! stop (a cliff, a wheel drop) the robot stays Passive and ignores the wheels, as the OI
+//! specifies: the `OIMode` channel reads 1, and the driver does not re-enter Safe mode by itself.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -569,7 +573,7 @@ impl Worker {
                     frames += 1;
                 }
                 other => {
-                    let message = describe(&other);
+                    let message = describe_parse_event(&other);
                     tracing::debug!("stream: {message}");
                     state.report.stream_errors += 1;
                     state.event(LinkEvent::StreamError(message));
@@ -597,7 +601,7 @@ fn send(transport: &mut dyn Transport, command: &oi::Command) -> std::io::Result
 }
 
 /// A parser event other than a frame, in words.
-pub fn describe(event: &ParseEvent) -> String {
+pub fn describe_parse_event(event: &ParseEvent) -> String {
     match event {
         ParseEvent::Frame(f) => format!("a frame of packets {:?}", f.ids),
         ParseEvent::BadChecksum { expected, found } => {

@@ -22,7 +22,9 @@ mod kinematic;
 mod transport;
 mod virtual_create;
 
-pub use create::{CreateDriver, CreateDriverOptions, DriveMode, LinkEvent, LinkReport, describe};
+pub use create::{
+    CreateDriver, CreateDriverOptions, DriveMode, LinkEvent, LinkReport, describe_parse_event,
+};
 pub use create_packets::{CREATE_STREAM_PACKETS, CREATE_WHEEL_BASE_MM, CreateChannels};
 pub use error::DriverError;
 pub use kinematic::{CREATE_RADIUS, KinematicCreate, Pose};
