@@ -69,6 +69,11 @@ pub enum Command {
     /// the merge of shards.
     #[command(subcommand)]
     Study(StudyCommand),
+    /// Serve the twin as a real robot over its wire protocol: `horde twin create --oi-pty` (a
+    /// pseudo-terminal, its path printed on stdout) or `--oi-tcp PORT` (TCP on 127.0.0.1, or
+    /// `HOST:PORT`). Any Open Interface client, `kind = "create-serial"` scenarios included,
+    /// then drives it as the robot; it runs in real time until interrupted.
+    Twin(TwinArgs),
     /// Write the demo log of `scenarios/data/replay-demo.csv` (deterministic).
     #[command(hide = true)]
     DemoLog {
@@ -172,4 +177,29 @@ pub struct StudyGtdArgs {
     /// sets how many).
     #[arg(long, default_value = "1/1")]
     pub shard: horde_twin::study::Shard,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct TwinArgs {
+    /// The robot to serve: `create` (the iRobot Create's Open Interface).
+    pub robot: String,
+    /// Serve on a new pseudo-terminal and print its path.
+    #[arg(long, conflicts_with = "oi_tcp", required_unless_present = "oi_tcp")]
+    pub oi_pty: bool,
+    /// Serve on TCP: `PORT` (bound to 127.0.0.1) or `HOST:PORT`.
+    #[arg(long, value_name = "ADDR")]
+    pub oi_tcp: Option<String>,
+    /// The baud rate whose pace the output keeps.
+    #[arg(long, default_value_t = 57600)]
+    pub baud: u32,
+    /// The robot behind the port: `sim` (the simulated Create in the RLAI pen) or `kinematic`
+    /// (a disc in a 2 m pen, no physics).
+    #[arg(long, default_value = "sim")]
+    pub model: String,
+    /// Seeds the simulated world (`--model sim`).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Stop after this many seconds (default: serve until interrupted).
+    #[arg(long)]
+    pub seconds: Option<f64>,
 }

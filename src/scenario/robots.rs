@@ -62,10 +62,9 @@ impl SimulatedKind {
 }
 
 impl SimulatedKind {
-    /// Whether the simulator has this robot yet. The Critterbot is simulated; the Create is not
-    /// yet, so a scenario with it validates everything else and then stops at its `kind`.
+    /// Whether the simulator has this robot: both robots are simulated.
     pub fn available(self) -> bool {
-        matches!(self, SimulatedKind::Critterbot)
+        matches!(self, SimulatedKind::Critterbot | SimulatedKind::Create)
     }
 }
 
@@ -122,6 +121,70 @@ pub enum RobotSpec {
     },
     /// A log, replayed row by row.
     Replay(Arc<Replay>),
+    /// The iRobot Create through its serial driver (`kind = "create-serial"`): a real robot, or
+    /// the twin's virtual Create on a pseudo-terminal or a socket.
+    Serial(SerialSpec),
+}
+
+/// Where a `create-serial` robot is, and how it is driven.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SerialSpec {
+    pub target: SerialTarget,
+    pub mode: crate::drivers::DriveMode,
+    pub control_period: f64,
+}
+
+/// A serial port or a TCP address.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SerialTarget {
+    Port { path: String, baud: u32 },
+    Tcp(String),
+}
+
+impl SerialTarget {
+    /// The link the driver opens.
+    pub fn link(&self) -> std::io::Result<Box<dyn crate::drivers::Link>> {
+        Ok(match self {
+            SerialTarget::Port { path, baud } => {
+                Box::new(crate::drivers::SerialLink::new(path.clone(), *baud))
+            }
+            SerialTarget::Tcp(addr) => Box::new(crate::drivers::TcpLink::new(addr)?),
+        })
+    }
+
+    /// In words, for messages.
+    pub fn describe(&self) -> String {
+        match self {
+            SerialTarget::Port { path, baud } => format!("serial port {path} at {baud} baud"),
+            SerialTarget::Tcp(addr) => format!("tcp {addr}"),
+        }
+    }
+}
+
+/// A robot on the other end of a cable carries out no world events: the default refusal.
+impl ScenarioRobot for crate::drivers::CreateDriver {}
+
+/// The kinematic Create has no lamps, loads or floors to change.
+impl ScenarioRobot for crate::drivers::KinematicCreate {}
+
+/// Opens the serial driver a scenario names.
+fn build_serial(spec: &SerialSpec) -> Result<Box<dyn ScenarioRobot>, RobotError> {
+    let device = |message: String| RobotError::Device {
+        robot: "create".into(),
+        message,
+    };
+    let link = spec
+        .target
+        .link()
+        .map_err(|e| device(format!("{}: {e}", spec.target.describe())))?;
+    let options = crate::drivers::CreateDriverOptions {
+        mode: spec.mode,
+        control_period: spec.control_period,
+        ..crate::drivers::CreateDriverOptions::default()
+    };
+    let driver =
+        crate::drivers::CreateDriver::connect(link, options).map_err(|e| device(e.to_string()))?;
+    Ok(Box::new(driver))
 }
 
 /// Builds the robot a scenario names. `seed` seeds whatever is random in a simulated world.
@@ -157,11 +220,24 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
                 .with_actions(actions.clone());
             Ok(Box::new(robot))
         }
-        RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
-            robot: kind.name().to_owned(),
-            message: "the simulator has no model of this robot yet".into(),
-        }),
+        RobotSpec::Simulated {
+            kind: SimulatedKind::Create,
+            control_period,
+            ..
+        } => {
+            let config = crate::sim::SimConfig {
+                control_period: *control_period,
+                ..crate::sim::SimConfig::create(seed)
+            };
+            let robot =
+                crate::sim::SimCreate::in_rlai_pen(config).map_err(|e| RobotError::Device {
+                    robot: "create".into(),
+                    message: e.to_string(),
+                })?;
+            Ok(Box::new(robot))
+        }
         RobotSpec::Replay(replay) => Ok(Box::new(ReplayRobot::new(Arc::clone(replay)))),
+        RobotSpec::Serial(spec) => build_serial(spec),
     }
 }
 
@@ -285,5 +361,44 @@ pub fn sim_landmark(world: &crate::sim::World, name: &str) -> Option<[f64; 2]> {
             Some([w / 2.0, h / 2.0])
         }
         _ => None,
+    }
+}
+
+/// The load of thesis §9: a 5 lb (2.27 kg) weight in the cargo bay.
+pub const CREATE_LOAD_KG: f64 = 2.27;
+
+/// The simulated Create carries out the world events of a scenario.
+impl ScenarioRobot for crate::sim::SimCreate {
+    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
+        let result = match event {
+            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
+            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
+            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
+            WorldEvent::AddLoad => self.set_cargo_mass(CREATE_LOAD_KG),
+            WorldEvent::RemoveLoad => self.set_cargo_mass(0.0),
+            WorldEvent::ReplaceBattery => {
+                self.replace_battery();
+                Ok(())
+            }
+        };
+        result.map_err(|e| RobotError::Device {
+            robot: "create".into(),
+            message: e.to_string(),
+        })
+    }
+
+    fn pose(&self) -> Option<Pose2> {
+        Some(crate::sim::SimCreate::pose(self))
+    }
+
+    fn place(&mut self, pose: Pose2) -> Result<(), RobotError> {
+        self.set_pose(pose).map_err(|e| RobotError::Device {
+            robot: "create".into(),
+            message: e.to_string(),
+        })
+    }
+
+    fn landmark(&self, name: &str) -> Option<[f64; 2]> {
+        sim_landmark(self.world(), name)
     }
 }

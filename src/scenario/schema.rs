@@ -117,6 +117,14 @@ pub(crate) struct RawRobot {
     /// Simulated Critterbot: which built-in action set (`nexting`, `light-seeking`,
     /// `xytheta`; default `nexting`).
     pub action_set: Option<Spanned<String>>,
+    /// `create-serial`: the serial port (`/dev/ttyUSB0`, or the twin's pseudo-terminal).
+    pub port: Option<Spanned<String>>,
+    /// `create-serial`: the port's baud rate (default 57600).
+    pub baud: Option<Spanned<i64>>,
+    /// `create-serial`: a TCP address instead of a port (`127.0.0.1:5000`).
+    pub tcp: Option<Spanned<String>>,
+    /// `create-serial`: the OI mode, `safe` (default) or `full`.
+    pub mode: Option<Spanned<String>>,
 }
 
 /// One channel of an inline legend.
