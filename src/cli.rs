@@ -60,6 +60,10 @@ pub enum Command {
         /// The PNG to write (default `channels.png` beside the log).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Scale each channel to its own `window` of readings (its variation shows), or to its
+        /// `legend` range (`robot.json` beside the log; readings off the scale are clipped).
+        #[arg(long, default_value = "window", value_parser = ["window", "legend"])]
+        scale: String,
     },
     /// Measure the reference and the fast Horde on nexting-shaped work, in the same run.
     ///

@@ -74,7 +74,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             from,
             seconds,
             out,
-        } => plot_channels(&log, from, seconds, out),
+            scale,
+        } => plot_channels(&log, from, seconds, out, scale == "legend"),
         Command::Study(StudyCommand::Gtd(args)) => study_gtd(&args, quiet),
         Command::Study(StudyCommand::Merge { dirs, out }) => study_merge(&dirs, out, quiet),
         Command::Twin(args) => twin(&args),
@@ -347,7 +348,13 @@ fn list_robot(name: &str) {
     }
 }
 
-fn plot_channels(log: &Path, from: f64, seconds: f64, out: Option<PathBuf>) -> Result<ExitCode> {
+fn plot_channels(
+    log: &Path,
+    from: f64,
+    seconds: f64,
+    out: Option<PathBuf>,
+    legend_scale: bool,
+) -> Result<ExitCode> {
     use horde_twin::scenario::log::{LogData, ReadOptions};
     let data = match LogData::read(log, &ReadOptions::default()) {
         Ok(d) => d,
@@ -356,8 +363,9 @@ fn plot_channels(log: &Path, from: f64, seconds: f64, out: Option<PathBuf>) -> R
             return Ok(ExitCode::from(2));
         }
     };
-    let legend = log
-        .parent()
+    let legend = legend_scale
+        .then(|| log.parent())
+        .flatten()
         .and_then(|dir| std::fs::read(dir.join("robot.json")).ok())
         .and_then(|bytes| serde_json::from_slice::<horde_twin::scenario::RobotFile>(&bytes).ok())
         .map(|f| f.legend);

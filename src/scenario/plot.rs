@@ -466,9 +466,10 @@ pub(crate) fn best_static_plot(
 }
 
 /// A PNG of every channel of a log over a stretch of time (thesis Fig. 3.6, "the sensorimotor
-/// data stream"): one strip per channel, stacked, each scaled to its legend's range (values off
-/// the scale are clipped to the strip, as the thesis's thermal readings are), with the
-/// channel's name at the left. Returns the number of rows drawn.
+/// data stream"): one strip per channel, stacked, each scaled to its legend's range when a
+/// legend is given (values off the scale are clipped to the strip, as the thesis's thermal
+/// readings are) and else to its own readings in the stretch, with the channel's name at the
+/// left. Returns the number of rows drawn.
 pub fn channels_plot(
     log: &crate::scenario::log::LogData,
     legend: Option<&crate::robot::Legend>,
@@ -574,8 +575,11 @@ pub fn channels_plot(
             ..label(
                 (width as i32 / 2, 10),
                 format!(
-                    "{} channels, {:.0} s to {:.0} s, each scaled to its range",
-                    channels, t0, t1
+                    "{} channels, {:.0} s to {:.0} s, each scaled to {}",
+                    channels,
+                    t0,
+                    t1,
+                    if legend.is_some() { "its legend range" } else { "its readings here" }
                 ),
                 Alignment::Center,
                 Baseline::Top,
