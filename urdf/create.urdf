@@ -183,7 +183,7 @@
     <child link="cliff_right"/>
     <origin xyz="0.0613 -0.1314 0.015" rpy="0 1.5707963267948966 0"/>
   </joint>
-  <!-- The side wall sensor: in the bumper's right side, 60 degrees right of forward, looking
+  <!-- The side wall sensor: in the bumper's right side, 75 degrees right of forward, looking
        straight right. -->
   <link name="wall_sensor">
     <visual>
@@ -195,7 +195,7 @@
   <joint name="wall_sensor_joint" type="fixed">
     <parent link="base_link"/>
     <child link="wall_sensor"/>
-    <origin xyz="0.080 -0.1386 0.045" rpy="0 0 -1.5707963267948966"/>
+    <origin xyz="0.0414 -0.1545 0.045" rpy="0 0 -1.5707963267948966"/>
   </joint>
   <link name="ir_receiver">
     <visual>

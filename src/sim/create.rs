@@ -5,8 +5,9 @@
 //! [`create_actions`]) for one control period, a multiple of the OI's 15 ms stream period, and
 //! returns the observation of the last 15 ms packet. Each 5 ms physics step:
 //!
-//! - **Drive**: the firmware's velocity controller (a PID per wheel, [`PidParams`]) turns the
-//!   requested wheel velocity into a motor voltage, limited by the battery's. Each wheel is a
+//! - **Drive**: the firmware's velocity controller (a PID per wheel, [`PidParams`], its set
+//!   point ramping to the request at `max_acceleration`) turns the requested wheel velocity into
+//!   a motor voltage, limited by the battery's. Each wheel is a
 //!   DC gear motor, `V = R·i + k·ω`, torque `k·i`, with its gearbox's friction; its tyre pushes
 //!   the chassis through traction `F = c·(r·ω − v_rim)` up to `μ·N` (then it slips), and resists
 //!   sliding sideways the same way. The caster rolls with a little resistance, and turning meets
@@ -20,9 +21,10 @@
 //!
 //! The sensors of each 15 ms packet:
 //!
-//! - **Bumps**: the chassis's contacts with walls, the dock or obstacles during the packet, on
-//!   the front half of the body: left of −[`BUMPER_OVERLAP_DEG`] presses the left bumper, right
-//!   of +[`BUMPER_OVERLAP_DEG`] the right one (a head-on contact presses both, and `BumpBoth`);
+//! - **Bumps**: the chassis's contacts with walls, the dock or obstacles during the packet that
+//!   push with at least [`BUMPER_FORCE`], on the front of the body: left of
+//!   −[`BUMPER_OVERLAP_DEG`] presses the left bumper, right of +[`BUMPER_OVERLAP_DEG`] the right
+//!   one (a head-on contact presses both, and `BumpBoth`);
 //! - **Wheel drops**: a wheel or the caster over a `lifted` surface (the robot held up);
 //! - **WallSignal**/**Wall**: a ray cast from the side sensor, [`WallSensorParams`];
 //! - **Cliff\*Signal**: the floor's reflectance under each cliff sensor (the black tape reads
@@ -65,6 +67,9 @@ use crate::robot::{
 
 /// Contacts within this angle either side of straight ahead press both bumpers, degrees.
 pub const BUMPER_OVERLAP_DEG: f64 = 12.0;
+
+/// The force that presses a bumper switch, N.
+pub const BUMPER_FORCE: f64 = 1.0;
 
 /// The bumper covers the front of the body up to this angle either side, degrees.
 const BUMPER_HALF_ARC_DEG: f64 = 100.0;
@@ -208,6 +213,8 @@ pub struct SimCreate {
     steps_per_cycle: u64,
     /// The requested wheel velocities (Drive Direct), left then right, mm/s.
     target: [f64; 2],
+    /// The controller's set points, ramping towards `target`, m/s.
+    setpoint: [f64; 2],
     /// Wheel speeds, rad/s; motor currents (signed), A; applied voltages, V.
     omega: [f64; 2],
     current: [f64; 2],
@@ -292,6 +299,7 @@ impl SimCreate {
             steps_per_control,
             steps_per_cycle,
             target: [0.0; 2],
+            setpoint: [0.0; 2],
             omega: [0.0; 2],
             current: [0.0; 2],
             applied: [0.0; 2],
@@ -413,6 +421,7 @@ impl SimCreate {
             return Err(e);
         }
         self.omega = [0.0; 2];
+        self.setpoint = [0.0; 2];
         self.pids = [Pid::default(); 2];
         self.docked = self.contacts_on_dock();
         self.dropped = self.supports_lifted();
@@ -527,39 +536,41 @@ impl SimCreate {
             && facing >= 30f64.to_radians().cos()
     }
 
-    /// Whether the bumper's left and right halves touch anything now.
+    /// Whether the bumper's left and right halves are pressed now: a contact on the front of the
+    /// body that pushed back with at least [`BUMPER_FORCE`] during the last step (the contact
+    /// solver's impulse), on the side its normal points to.
     fn bumper_contacts(&self) -> [bool; 2] {
         let physics = self.world.physics();
         let pose = self.pose();
         let mut pressed = [false; 2];
         let overlap = BUMPER_OVERLAP_DEG.to_radians();
         let half_arc = BUMPER_HALF_ARC_DEG.to_radians();
+        let least = (BUMPER_FORCE * PHYSICS_STEP) as f32;
         for &ch in &self.colliders {
-            let position = *physics.colliders[ch].position();
             for pair in physics.contact_pairs_with(ch) {
-                let ours_first = pair.collider1 == ch;
-                for manifold in pair.manifolds() {
-                    for point in &manifold.points {
-                        if point.dist > 5e-4 {
-                            continue;
-                        }
-                        let local = if ours_first {
-                            point.local_p1
-                        } else {
-                            point.local_p2
-                        };
-                        let w = position.transform_point(local);
-                        let (dx, dy) = (f64::from(w.x) - pose.x, f64::from(w.y) - pose.y);
-                        let bearing = wrap(dy.atan2(dx) - pose.theta);
-                        if bearing.abs() > half_arc {
-                            continue;
-                        }
-                        if bearing > -overlap {
-                            pressed[0] = true;
-                        }
-                        if bearing < overlap {
-                            pressed[1] = true;
-                        }
+                // The normal points from collider 1 to collider 2: outwards from the body
+                // when the body is collider 1.
+                let sign = if pair.collider1 == ch { 1.0 } else { -1.0 };
+                for manifold in pair.solver_manifolds() {
+                    let impulse: f32 = manifold.points.iter().map(|p| p.data.impulse).sum();
+                    if impulse < least {
+                        continue;
+                    }
+                    let n = manifold.data.normal;
+                    let (nx, ny) = (sign * f64::from(n.x), sign * f64::from(n.y));
+                    if nx.hypot(ny) < 0.5 {
+                        // The floor, or something pressing from above.
+                        continue;
+                    }
+                    let bearing = wrap(ny.atan2(nx) - pose.theta);
+                    if bearing.abs() > half_arc {
+                        continue;
+                    }
+                    if bearing > -overlap {
+                        pressed[0] = true;
+                    }
+                    if bearing < overlap {
+                        pressed[1] = true;
                     }
                 }
             }
@@ -605,9 +616,12 @@ impl SimCreate {
 
         // The firmware's velocity controller, limited by the pack.
         let bus = self.battery.bus_voltage;
+        let ramp = p.max_acceleration * dt;
         for i in 0..2 {
+            let target = self.target[i] / 1000.0;
+            self.setpoint[i] += (target - self.setpoint[i]).clamp(-ramp, ramp);
             let speed = self.omega[i] * self.radii[i];
-            let request = self.pids[i].update(&p.pid, self.target[i] / 1000.0, speed, dt, bus);
+            let request = self.pids[i].update(&p.pid, self.setpoint[i], speed, dt, bus);
             self.applied[i] = request.clamp(-bus, bus);
         }
 

@@ -170,6 +170,9 @@ pub struct CreateParams {
     pub lateral_stiffness: f64,
     /// The firmware's wheel-velocity controller under Drive Direct (m/s at the rim → V).
     pub pid: PidParams,
+    /// The controller ramps each wheel's set point towards the requested velocity at most this
+    /// fast, m/s².
+    pub max_acceleration: f64,
     pub battery: BatteryParams,
     /// The lever arm of the tyres' and caster's scrub when the robot turns, m: turning meets
     /// a friction torque `friction · weight · scrub_arm`, so a load raises the motors' current
@@ -206,6 +209,7 @@ impl Default for CreateParams {
                 ki: 400.0,
                 kd: 0.0,
             },
+            max_acceleration: 1.0,
             // A 12-cell NiMH pack, 14.4 V nominal, 3 A·h; the Create's own electronics draw
             // about 0.2 A; its charger about 1.5 A.
             battery: BatteryParams {
@@ -261,6 +265,7 @@ impl CreateParams {
         self.pid.check().map_err(|e| prefix(e, "create."))?;
         self.battery.check().map_err(|e| prefix(e, "create."))?;
         positive("create.lateral_stiffness", self.lateral_stiffness)?;
+        positive("create.max_acceleration", self.max_acceleration)?;
         non_negative("create.scrub_arm", self.scrub_arm)?;
         positive("create.overcurrent", self.overcurrent)?;
         non_negative("create.load_mass", self.load_mass)?;

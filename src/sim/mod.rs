@@ -49,7 +49,7 @@ mod world;
 pub use battery::{BatteryParams, ChargeState};
 pub use behaviour::{RandomWithPersistence, RightWallFollower, WallFollowerParams};
 pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
-pub use create::{BUMPER_OVERLAP_DEG, CameraPose, SimCreate};
+pub use create::{BUMPER_FORCE, BUMPER_OVERLAP_DEG, CameraPose, SimCreate};
 pub use create_config::{
     BeaconParams, CliffSensorParams, CreateNoiseParams, CreateParams, WallSensorParams,
 };
