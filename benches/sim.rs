@@ -2,6 +2,9 @@
 //! (noise, wheel spread, thermal and battery models included), driven by the right-hand wall
 //! follower: at the nexting experiment's 100 ms control period (20 physics steps and one full
 //! observation per step) and at the 10 ms sensor cycle (an observation every 2 physics steps).
+//! And the same for the Create, every sensor and its noise on, driven at random with
+//! persistence 0.9 (it bumps into the walls now and then): at the UDE experiment's 30 ms control
+//! period and at the 15 ms packet cycle.
 //!
 //! Run with `cargo bench --bench sim`; criterion's throughput, in "elements" per second, is
 //! simulated seconds per wall second (the target is at least 500× real time on one core).
@@ -10,7 +13,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use horde_twin::robot::{Command, Robot};
-use horde_twin::sim::{RightWallFollower, SimConfig, SimCritterbot, WallFollowerParams};
+use horde_twin::sim::{
+    RandomWithPersistence, RightWallFollower, SimConfig, SimCreate, SimCritterbot,
+    WallFollowerParams,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -37,6 +43,34 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 for _ in 0..steps {
                     let a = follower.act(&obs, &mut rng);
+                    obs = bot.step(&Command::Discrete(a)).expect("steps");
+                }
+                black_box(&obs);
+            });
+        });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("create, all sensors, simulated seconds");
+    group.sample_size(20);
+    group.throughput(Throughput::Elements(SIM_SECONDS));
+    for (label, period) in [("30 ms control", 0.03), ("15 ms control", 0.015)] {
+        let config = SimConfig {
+            control_period: period,
+            ..SimConfig::with_seed(1)
+        };
+        let mut bot = SimCreate::in_rlai_pen(config).expect("the bundled robot builds");
+        let behaviour =
+            RandomWithPersistence::new(bot.actions().len(), 0.9).expect("a valid behaviour");
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut obs = bot.observe().expect("observes");
+        let mut action = None;
+        let steps = (SIM_SECONDS as f64 / period).round() as usize;
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                for _ in 0..steps {
+                    let a = behaviour.act(action, &mut rng);
+                    action = Some(a);
                     obs = bot.step(&Command::Discrete(a)).expect("steps");
                 }
                 black_box(&obs);

@@ -275,7 +275,7 @@ fn list(what: Option<&str>) -> Result<ExitCode> {
             critterbot_actions().len()
         );
         println!(
-            "  {:<20} {} channels, {} actions (not simulated yet)",
+            "  {:<20} {} channels, {} actions (simulated)",
             "create",
             create_legend().len(),
             create_actions().len()

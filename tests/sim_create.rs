@@ -90,14 +90,14 @@ fn a_cliff_sensor_sees_the_tape_and_sets_no_cliff_bit() {
     let legend = bot.legend().clone();
     let mut obs = bot.observe().unwrap();
     let on_wood = read(&legend, &obs, "CliffFrontLeftSignal");
-    assert!(on_wood > 1000.0, "wood reads bright: {on_wood}");
+    assert!(on_wood > 150.0, "wood reads bright: {on_wood}");
     let mut lowest_front = f64::MAX;
     let mut side_when_front_low = None;
     while bot.time() < 3.0 {
         obs = bot.step(&drive(100.0, 100.0)).unwrap();
         let front = read(&legend, &obs, "CliffFrontLeftSignal");
         lowest_front = lowest_front.min(front);
-        if front < 300.0 && side_when_front_low.is_none() {
+        if front < 80.0 && side_when_front_low.is_none() {
             side_when_front_low = Some(read(&legend, &obs, "CliffLeftSignal"));
             // The front sensor is 0.134 m ahead of the axle: over the tape.
             let y = bot.pose().y + 0.1344;
@@ -112,9 +112,9 @@ fn a_cliff_sensor_sees_the_tape_and_sets_no_cliff_bit() {
             assert_eq!(read(&legend, &obs, bit), 0.0, "tape is not a drop");
         }
     }
-    assert!(lowest_front < 200.0, "{lowest_front}");
+    assert!(lowest_front < 40.0, "{lowest_front}");
     // The side sensors, further back, were still over the wood then.
-    assert!(side_when_front_low.unwrap() > 1000.0);
+    assert!(side_when_front_low.unwrap() > 150.0);
 }
 
 #[test]
@@ -337,8 +337,16 @@ fn the_loaded_create_draws_more_current_while_rotating() {
         rotating_rise > 2.0 * straight_rise,
         "{rotating:?} {straight:?}"
     );
+    // Rapier's body carries the load too.
+    let mass = |bot: &SimCreate| f64::from(bot.world().physics().bodies[bot.body_handle()].mass());
+    assert!(
+        (mass(&loaded) - (3.6 + 2.27)).abs() < 1e-3,
+        "{}",
+        mass(&loaded)
+    );
     // And it comes off again.
     loaded.set_cargo_mass(0.0).unwrap();
+    assert!((mass(&loaded) - 3.6).abs() < 1e-3, "{}", mass(&loaded));
     assert!(loaded.set_cargo_mass(-1.0).is_err());
     assert!(loaded.set_cargo_mass(f64::NAN).is_err());
     assert!(loaded.set_cargo_mass(50.0).is_err());
@@ -522,4 +530,51 @@ fn the_camera_looks_forward_and_down_from_the_robot() {
     }
     let moved = bot.camera_pose();
     assert!(moved.position[1] > c.position[1] + 0.1, "it rides along");
+}
+
+#[test]
+fn a_scenario_builds_the_create_and_its_events_load_and_unload_it() {
+    use horde_twin::scenario::{RobotSpec, SimulatedKind, WorldEvent, build_robot};
+    assert!(SimulatedKind::Create.available());
+    let spec = RobotSpec::Simulated {
+        kind: SimulatedKind::Create,
+        control_period: 0.03,
+    };
+    let mut robot = build_robot(&spec, 3).unwrap();
+    assert_eq!(robot.legend().robot(), "create");
+    let legend = robot.legend().clone();
+    let current = |robot: &mut Box<dyn horde_twin::scenario::ScenarioRobot>| {
+        let mut sum = 0.0;
+        for _ in 0..150 {
+            sum += read(
+                &legend,
+                &robot.step(&ROTATE_LEFT).unwrap(),
+                "BatteryCurrent",
+            );
+        }
+        sum / 150.0
+    };
+    let empty = current(&mut robot);
+    robot.apply(&WorldEvent::AddLoad).unwrap();
+    let loaded = current(&mut robot);
+    robot.apply(&WorldEvent::RemoveLoad).unwrap();
+    let unloaded = current(&mut robot);
+    println!("rotating, mA: empty {empty:.0}, loaded {loaded:.0}, unloaded {unloaded:.0}");
+    assert!(loaded < empty - 30.0 && unloaded > loaded + 30.0);
+    robot.apply(&WorldEvent::LampOff).unwrap();
+    robot
+        .apply(&WorldEvent::ChangeFloor("carpet".into()))
+        .unwrap();
+    assert!(
+        robot
+            .apply(&WorldEvent::ChangeFloor("lava".into()))
+            .is_err()
+    );
+    // A control period off the 15 ms cycle is refused with the reason.
+    let spec = RobotSpec::Simulated {
+        kind: SimulatedKind::Create,
+        control_period: 0.02,
+    };
+    let err = build_robot(&spec, 3).err().unwrap();
+    assert!(err.to_string().contains("15 ms"), "{err}");
 }

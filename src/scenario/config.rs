@@ -609,6 +609,20 @@ impl<'a> Validator<'a> {
                                 ),
                             ));
                         }
+                        // The simulator steps whole sensor cycles.
+                        let cycles = v / legend.cycle_seconds();
+                        if (cycles - cycles.round()).abs() > 1e-6 {
+                            return Err(self.err(
+                                p.span(),
+                                format!(
+                                    "`control_period` = {v} s is not allowed: the simulated {} \
+                                     steps whole sensor cycles of {} s, so it must be a multiple \
+                                     of that",
+                                    sim.name(),
+                                    legend.cycle_seconds()
+                                ),
+                            ));
+                        }
                         v
                     }
                     None => default_period,

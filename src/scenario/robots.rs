@@ -1,6 +1,7 @@
 //! Which robot a scenario drives, and the one place where a robot is built from its spec:
-//! [`build_robot`]. A replay robot ([`ReplayRobot`]) and the simulated Critterbot
-//! (`crate::sim::SimCritterbot`) are built here; the simulated Create will be too.
+//! [`build_robot`]. A replay robot ([`ReplayRobot`]), the simulated Critterbot
+//! (`crate::sim::SimCritterbot`) and the simulated Create (`crate::sim::SimCreate`) are built
+//! here.
 
 use std::sync::Arc;
 
@@ -40,10 +41,11 @@ impl SimulatedKind {
 }
 
 impl SimulatedKind {
-    /// Whether the simulator has this robot yet. The Critterbot is simulated; the Create is not
-    /// yet, so a scenario with it validates everything else and then stops at its `kind`.
+    /// Whether the simulator has this robot: both the Critterbot and the Create are simulated.
+    /// (A kind that is not would let a scenario validate everything else and then stop at its
+    /// `kind`.)
     pub fn available(self) -> bool {
-        matches!(self, SimulatedKind::Critterbot)
+        matches!(self, SimulatedKind::Critterbot | SimulatedKind::Create)
     }
 }
 
@@ -130,10 +132,21 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
                 })?;
             Ok(Box::new(robot))
         }
-        RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
-            robot: kind.name().to_owned(),
-            message: "the simulator has no model of this robot yet".into(),
-        }),
+        RobotSpec::Simulated {
+            kind: SimulatedKind::Create,
+            control_period,
+        } => {
+            let config = crate::sim::SimConfig {
+                control_period: *control_period,
+                ..crate::sim::SimConfig::with_seed(seed)
+            };
+            let robot =
+                crate::sim::SimCreate::in_rlai_pen(config).map_err(|e| RobotError::Device {
+                    robot: "create".into(),
+                    message: e.to_string(),
+                })?;
+            Ok(Box::new(robot))
+        }
         RobotSpec::Replay(replay) => Ok(Box::new(ReplayRobot::new(Arc::clone(replay)))),
     }
 }
@@ -220,5 +233,26 @@ impl ScenarioRobot for crate::sim::SimCritterbot {
             }
         };
         result.map_err(|e| device(e.to_string()))
+    }
+}
+
+/// The simulated Create carries out the world events of a scenario: the lamp, the floor, and
+/// the thesis's load in its cargo bay (§9: 5 lb, `create.load_mass` of its configuration).
+impl ScenarioRobot for crate::sim::SimCreate {
+    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
+        let result = match event {
+            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
+            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
+            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
+            WorldEvent::AddLoad => {
+                let load = self.config().create.load_mass;
+                self.set_cargo_mass(load)
+            }
+            WorldEvent::RemoveLoad => self.set_cargo_mass(0.0),
+        };
+        result.map_err(|e| RobotError::Device {
+            robot: "create".into(),
+            message: e.to_string(),
+        })
     }
 }

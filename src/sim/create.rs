@@ -74,6 +74,10 @@ pub const BUMPER_FORCE: f64 = 1.0;
 /// The bumper covers the front of the body up to this angle either side, degrees.
 const BUMPER_HALF_ARC_DEG: f64 = 100.0;
 
+/// The largest wall and cliff signal the robot reports (thesis Figs. 3.1–3.2: 0 to 255; the
+/// OI's packets have room for 12 bits).
+const SIGNAL_CEILING: f64 = 255.0;
+
 /// The heaviest load the Create carries (iRobot: 20 lb), kg.
 const MAX_CARGO: f64 = 9.0;
 
@@ -207,6 +211,9 @@ pub struct SimCreate {
     radii: [f64; 2],
     /// kg in the cargo bay.
     cargo: f64,
+    /// The chassis's own mass properties (the URDF's, which rapier-urdf hands the body as its
+    /// additional mass, the colliders having no density); a load is added to them.
+    chassis_mass: MassProperties,
     /// Physics steps so far.
     steps: u64,
     steps_per_control: u64,
@@ -276,6 +283,12 @@ impl SimCreate {
             .map(|c| world.physics_mut().insert_collider(c.clone(), Some(handle)))
             .collect();
         world.physics_mut().detect_collisions(&(), &());
+        let chassis_mass = {
+            let physics = world.physics_mut();
+            let rb = &mut physics.bodies[handle];
+            rb.recompute_mass_properties_from_colliders(&physics.colliders);
+            rb.mass_properties().local_mprops
+        };
 
         let mut realism_rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_c4ea_7e00);
         let spread = config.realism.wheel_radius_spread;
@@ -295,6 +308,7 @@ impl SimCreate {
             channels,
             radii,
             cargo: 0.0,
+            chassis_mass,
             steps: 0,
             steps_per_control,
             steps_per_cycle,
@@ -447,11 +461,16 @@ impl SimCreate {
         self.cargo = kg;
         let bay = self.model.cargo_bay;
         let own = cargo_own_inertia(kg);
-        let props = MassProperties::new(
+        let load = MassProperties::new(
             Vector::new(bay[0] as f32, bay[1] as f32, bay[2] as f32),
             kg as f32,
             Vector::new(own as f32, own as f32, own as f32),
         );
+        let props = if kg > 0.0 {
+            self.chassis_mass + load
+        } else {
+            self.chassis_mass
+        };
         let physics = self.world.physics_mut();
         let rb = &mut physics.bodies[self.body];
         rb.set_additional_mass_properties(props, true);
@@ -899,11 +918,12 @@ impl SimCreate {
                 sd * z
             }
         };
-        let wall_signal = (wall_clean + normal(noise.wall_signal)).max(0.0);
+        let wall_signal = (wall_clean + normal(noise.wall_signal)).clamp(0.0, SIGNAL_CEILING);
         values[ch.wall_signal] = wall_signal;
         values[ch.wall] = bit(wall_signal.round() >= p.wall.threshold);
         for k in 0..4 {
-            values[ch.cliff_signal[k]] = cliff_clean[k].0 + normal(noise.cliff_signal);
+            values[ch.cliff_signal[k]] =
+                (cliff_clean[k].0 + normal(noise.cliff_signal)).min(SIGNAL_CEILING);
             values[ch.cliff[k]] = bit(cliff_clean[k].1);
         }
         values[ch.left_velocity] = 1000.0 * packet.wheel_speed[0] + normal(noise.wheel_velocity);

@@ -12,9 +12,10 @@ use super::battery::BatteryParams;
 use super::error::SimError;
 use super::motor::{MotorParams, PidParams};
 
-/// The side wall sensor (OI packet 27): a short-range reflective IR sensor. A wall at `d` m
-/// along its axis seen at incidence cosine `c` reads `peak·c·(1 − d/range)²`, 0 beyond
-/// `range`; the `Wall` bit is set at `threshold` and above.
+/// The side wall sensor (OI packet 27): a short-range reflective IR sensor ("approximately two
+/// inch range", 0–255, thesis Fig. 3.1). A wall at `d` m along its axis seen at incidence
+/// cosine `c` reads `peak·c·(1 − d/range)²`, 0 beyond `range`; the `Wall` bit is set at
+/// `threshold` and above.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WallSensorParams {
@@ -35,13 +36,14 @@ impl Default for WallSensorParams {
 }
 
 /// The four downward cliff sensors (OI packets 28–31): the IR light reflected by the floor,
-/// `white·reflectance + ambient` counts (black tape reads low, thesis §6.2.2). With the robot
-/// lifted off the floor they see nothing but `ambient`, and their cliff bits (packets 9–12)
-/// are set; tape on the floor is not a drop and sets no bit.
+/// `white·reflectance + ambient` counts, up to 255 (the robot's readings, thesis Fig. 3.2; the
+/// black tape reads low, §6.2.2). With the robot lifted off the floor they see nothing but
+/// `ambient`, and their cliff bits (packets 9–12) are set; tape on the floor is not a drop and
+/// sets no bit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CliffSensorParams {
-    /// Counts over a white floor (reflectance 1).
+    /// Counts over a white floor (reflectance 1), before the 255 ceiling.
     pub white: f64,
     /// Counts with nothing under the sensor.
     pub ambient: f64,
@@ -49,10 +51,10 @@ pub struct CliffSensorParams {
 
 impl Default for CliffSensorParams {
     fn default() -> Self {
-        // Wood (0.55) reads about 1300, the tape (0.05) about 130.
+        // Wood (0.55) reads about 210, carpet (0.35) about 140, the tape (0.05) about 24.
         Self {
-            white: 2300.0,
-            ambient: 15.0,
+            white: 375.0,
+            ambient: 5.0,
         }
     }
 }
@@ -109,7 +111,7 @@ impl Default for CreateNoiseParams {
     fn default() -> Self {
         Self {
             wall_signal: 2.0,
-            cliff_signal: 12.0,
+            cliff_signal: 3.0,
             wheel_velocity: 4.0,
             battery_voltage: 20.0,
             battery_current: 15.0,
