@@ -463,12 +463,13 @@ alpha_h = 0.01
 }
 
 #[test]
-fn a_robot_the_simulator_lacks_is_refused() {
+fn a_create_period_off_its_15_ms_cycle_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("create.toml");
     std::fs::write(
         &path,
         r#"length = { ticks = 100 }
+control_period = 0.02
 [robot]
 kind = "create"
 [behaviour]
@@ -493,10 +494,10 @@ gamma = 0.5
     assert_eq!(code(&o), 2);
     let err = stderr(&o);
     assert!(
-        err.contains("create.toml:3:8: robot kind `create`"),
+        err.contains("create.toml:2:18: `control_period` = 0.02 s is not allowed"),
         "{err}"
     );
-    assert!(err.contains("is not simulated yet"), "{err}");
+    assert!(err.contains("whole sensor cycles of 0.015 s"), "{err}");
     assert!(!out.exists());
 }
 
@@ -535,6 +536,43 @@ fn nexting_ci_learns_on_the_simulated_critterbot() {
         median <= 0.5 && median < first,
         "median NMSE {median} (first window {first})"
     );
+}
+
+/// CI's bump-imminence run (SPEC §6, thesis §6.2.2): the simulated Create drives forward and
+/// backward at random for 2 simulated minutes, bumping into the east wall now and then, while
+/// four GTD(λ) demons learn how imminent a bump is under the forward policy.
+#[test]
+fn create_bump_ci_runs_on_the_simulated_create() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("create-bump-ci");
+    let o = horde(&[
+        "run",
+        "scenarios/create-bump-ci.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    println!("{}", stdout(&o));
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["robot"], "create");
+    assert_eq!(summary["demons"], 4);
+    assert_eq!(summary["diverged"], 0);
+    assert_eq!(summary["ticks"], 4000);
+    // The bumpers fired: the log has bump rows, and the bump demon's predictions rose.
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (bump, pred) = (column("BumpLeft"), column("pred:bump"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let bumps = rows.iter().filter(|r| r[bump].parse() == Ok(1.0)).count();
+    let highest = rows
+        .iter()
+        .filter_map(|r| r[pred].parse::<f64>().ok())
+        .fold(f64::MIN, f64::max);
+    assert!(bumps > 10, "{bumps} bump rows");
+    assert!(highest > 0.5, "the bump prediction peaked at {highest}");
 }
 
 #[test]

@@ -827,7 +827,8 @@ impl SimCreate {
         let s = [0, 1].map(|i| m.wheels[i].radius * self.turned[i]);
         let distance = 1000.0 * 0.5 * (s[0] + s[1]) + self.residual[0];
         let angle = ((s[1] - s[0]) / m.track).to_degrees() + self.residual[1];
-        let (distance_mm, angle_deg) = (distance.round(), angle.round());
+        // (+ 0.0: a rounded −0.3 reads 0, not −0.)
+        let (distance_mm, angle_deg) = (distance.round() + 0.0, angle.round() + 0.0);
         self.residual = [distance - distance_mm, angle - angle_deg];
         let span = self.steps_per_cycle as f64 * PHYSICS_STEP;
         self.packet = Packet {
