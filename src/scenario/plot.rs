@@ -579,7 +579,11 @@ pub fn channels_plot(
                     channels,
                     t0,
                     t1,
-                    if legend.is_some() { "its legend range" } else { "its readings here" }
+                    if legend.is_some() {
+                        "its legend range"
+                    } else {
+                        "its readings here"
+                    }
                 ),
                 Alignment::Center,
                 Baseline::Top,

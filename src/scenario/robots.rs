@@ -1,6 +1,7 @@
 //! Which robot a scenario drives, and the one place where a robot is built from its spec:
-//! [`build_robot`]. A replay robot ([`ReplayRobot`]) and the simulated Critterbot
-//! (`crate::sim::SimCritterbot`) are built here; the simulated Create will be too.
+//! [`build_robot`]. A replay robot ([`ReplayRobot`]), the simulated Critterbot
+//! (`crate::sim::SimCritterbot`) and the simulated Create (`crate::sim::SimCreate`) are built
+//! here.
 
 use std::sync::Arc;
 
@@ -62,7 +63,9 @@ impl SimulatedKind {
 }
 
 impl SimulatedKind {
-    /// Whether the simulator has this robot: both robots are simulated.
+    /// Whether the simulator has this robot: both the Critterbot and the Create are simulated.
+    /// (A kind that is not would let a scenario validate everything else and then stop at its
+    /// `kind`.)
     pub fn available(self) -> bool {
         matches!(self, SimulatedKind::Critterbot | SimulatedKind::Create)
     }
@@ -400,5 +403,26 @@ impl ScenarioRobot for crate::sim::SimCreate {
 
     fn landmark(&self, name: &str) -> Option<[f64; 2]> {
         sim_landmark(self.world(), name)
+    }
+}
+
+/// The simulated Create carries out the world events of a scenario: the lamp, the floor, and
+/// the thesis's load in its cargo bay (§9: 5 lb, `create.load_mass` of its configuration).
+impl ScenarioRobot for crate::sim::SimCreate {
+    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
+        let result = match event {
+            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
+            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
+            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
+            WorldEvent::AddLoad => {
+                let load = self.config().create.load_mass;
+                self.set_cargo_mass(load)
+            }
+            WorldEvent::RemoveLoad => self.set_cargo_mass(0.0),
+        };
+        result.map_err(|e| RobotError::Device {
+            robot: "create".into(),
+            message: e.to_string(),
+        })
     }
 }

@@ -5,8 +5,9 @@
 //! [`create_actions`]) for one control period, a multiple of the OI's 15 ms stream period, and
 //! returns the observation of the last 15 ms packet. Each 5 ms physics step:
 //!
-//! - **Drive**: the firmware's velocity controller (a PID per wheel, [`PidParams`]) turns the
-//!   requested wheel velocity into a motor voltage, limited by the battery's. Each wheel is a
+//! - **Drive**: the firmware's velocity controller (a PID per wheel, [`PidParams`], its set
+//!   point ramping to the request at `max_acceleration`) turns the requested wheel velocity into
+//!   a motor voltage, limited by the battery's. Each wheel is a
 //!   DC gear motor, `V = R·i + k·ω`, torque `k·i`, with its gearbox's friction; its tyre pushes
 //!   the chassis through traction `F = c·(r·ω − v_rim)` up to `μ·N` (then it slips), and resists
 //!   sliding sideways the same way. The caster rolls with a little resistance, and turning meets
@@ -20,9 +21,10 @@
 //!
 //! The sensors of each 15 ms packet:
 //!
-//! - **Bumps**: the chassis's contacts with walls, the dock or obstacles during the packet, on
-//!   the front half of the body: left of −[`BUMPER_OVERLAP_DEG`] presses the left bumper, right
-//!   of +[`BUMPER_OVERLAP_DEG`] the right one (a head-on contact presses both, and `BumpBoth`);
+//! - **Bumps**: the chassis's contacts with walls, the dock or obstacles during the packet that
+//!   push with at least [`BUMPER_FORCE`], on the front of the body: left of
+//!   −[`BUMPER_OVERLAP_DEG`] presses the left bumper, right of +[`BUMPER_OVERLAP_DEG`] the right
+//!   one (a head-on contact presses both, and `BumpBoth`);
 //! - **Wheel drops**: a wheel or the caster over a `lifted` surface (the robot held up);
 //! - **WallSignal**/**Wall**: a ray cast from the side sensor, [`WallSensorParams`];
 //! - **Cliff\*Signal**: the floor's reflectance under each cliff sensor (the black tape reads
@@ -66,8 +68,15 @@ use crate::robot::{
 /// Contacts within this angle either side of straight ahead press both bumpers, degrees.
 pub const BUMPER_OVERLAP_DEG: f64 = 12.0;
 
+/// The force that presses a bumper switch, N.
+pub const BUMPER_FORCE: f64 = 1.0;
+
 /// The bumper covers the front of the body up to this angle either side, degrees.
 const BUMPER_HALF_ARC_DEG: f64 = 100.0;
+
+/// The largest wall and cliff signal the robot reports (thesis Figs. 3.1–3.2: 0 to 255; the
+/// OI's packets have room for 12 bits).
+const SIGNAL_CEILING: f64 = 255.0;
 
 /// The heaviest load the Create carries (iRobot: 20 lb), kg.
 const MAX_CARGO: f64 = 9.0;
@@ -202,12 +211,17 @@ pub struct SimCreate {
     radii: [f64; 2],
     /// kg in the cargo bay.
     cargo: f64,
+    /// The chassis's own mass properties (the URDF's, which rapier-urdf hands the body as its
+    /// additional mass, the colliders having no density); a load is added to them.
+    chassis_mass: MassProperties,
     /// Physics steps so far.
     steps: u64,
     steps_per_control: u64,
     steps_per_cycle: u64,
     /// The requested wheel velocities (Drive Direct), left then right, mm/s.
     target: [f64; 2],
+    /// The controller's set points, ramping towards `target`, m/s.
+    setpoint: [f64; 2],
     /// Wheel speeds, rad/s; motor currents (signed), A; applied voltages, V.
     omega: [f64; 2],
     current: [f64; 2],
@@ -269,6 +283,12 @@ impl SimCreate {
             .map(|c| world.physics_mut().insert_collider(c.clone(), Some(handle)))
             .collect();
         world.physics_mut().detect_collisions(&(), &());
+        let chassis_mass = {
+            let physics = world.physics_mut();
+            let rb = &mut physics.bodies[handle];
+            rb.recompute_mass_properties_from_colliders(&physics.colliders);
+            rb.mass_properties().local_mprops
+        };
 
         let mut realism_rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_c4ea_7e00);
         let spread = config.realism.wheel_radius_spread;
@@ -288,10 +308,12 @@ impl SimCreate {
             channels,
             radii,
             cargo: 0.0,
+            chassis_mass,
             steps: 0,
             steps_per_control,
             steps_per_cycle,
             target: [0.0; 2],
+            setpoint: [0.0; 2],
             omega: [0.0; 2],
             current: [0.0; 2],
             applied: [0.0; 2],
@@ -413,6 +435,7 @@ impl SimCreate {
             return Err(e);
         }
         self.omega = [0.0; 2];
+        self.setpoint = [0.0; 2];
         self.pids = [Pid::default(); 2];
         self.docked = self.contacts_on_dock();
         self.dropped = self.supports_lifted();
@@ -438,11 +461,16 @@ impl SimCreate {
         self.cargo = kg;
         let bay = self.model.cargo_bay;
         let own = cargo_own_inertia(kg);
-        let props = MassProperties::new(
+        let load = MassProperties::new(
             Vector::new(bay[0] as f32, bay[1] as f32, bay[2] as f32),
             kg as f32,
             Vector::new(own as f32, own as f32, own as f32),
         );
+        let props = if kg > 0.0 {
+            self.chassis_mass + load
+        } else {
+            self.chassis_mass
+        };
         let physics = self.world.physics_mut();
         let rb = &mut physics.bodies[self.body];
         rb.set_additional_mass_properties(props, true);
@@ -536,39 +564,41 @@ impl SimCreate {
             && facing >= 30f64.to_radians().cos()
     }
 
-    /// Whether the bumper's left and right halves touch anything now.
+    /// Whether the bumper's left and right halves are pressed now: a contact on the front of the
+    /// body that pushed back with at least [`BUMPER_FORCE`] during the last step (the contact
+    /// solver's impulse), on the side its normal points to.
     fn bumper_contacts(&self) -> [bool; 2] {
         let physics = self.world.physics();
         let pose = self.pose();
         let mut pressed = [false; 2];
         let overlap = BUMPER_OVERLAP_DEG.to_radians();
         let half_arc = BUMPER_HALF_ARC_DEG.to_radians();
+        let least = (BUMPER_FORCE * PHYSICS_STEP) as f32;
         for &ch in &self.colliders {
-            let position = *physics.colliders[ch].position();
             for pair in physics.contact_pairs_with(ch) {
-                let ours_first = pair.collider1 == ch;
-                for manifold in pair.manifolds() {
-                    for point in &manifold.points {
-                        if point.dist > 5e-4 {
-                            continue;
-                        }
-                        let local = if ours_first {
-                            point.local_p1
-                        } else {
-                            point.local_p2
-                        };
-                        let w = position.transform_point(local);
-                        let (dx, dy) = (f64::from(w.x) - pose.x, f64::from(w.y) - pose.y);
-                        let bearing = wrap(dy.atan2(dx) - pose.theta);
-                        if bearing.abs() > half_arc {
-                            continue;
-                        }
-                        if bearing > -overlap {
-                            pressed[0] = true;
-                        }
-                        if bearing < overlap {
-                            pressed[1] = true;
-                        }
+                // The normal points from collider 1 to collider 2: outwards from the body
+                // when the body is collider 1.
+                let sign = if pair.collider1 == ch { 1.0 } else { -1.0 };
+                for manifold in pair.solver_manifolds() {
+                    let impulse: f32 = manifold.points.iter().map(|p| p.data.impulse).sum();
+                    if impulse < least {
+                        continue;
+                    }
+                    let n = manifold.data.normal;
+                    let (nx, ny) = (sign * f64::from(n.x), sign * f64::from(n.y));
+                    if nx.hypot(ny) < 0.5 {
+                        // The floor, or something pressing from above.
+                        continue;
+                    }
+                    let bearing = wrap(ny.atan2(nx) - pose.theta);
+                    if bearing.abs() > half_arc {
+                        continue;
+                    }
+                    if bearing > -overlap {
+                        pressed[0] = true;
+                    }
+                    if bearing < overlap {
+                        pressed[1] = true;
                     }
                 }
             }
@@ -614,9 +644,12 @@ impl SimCreate {
 
         // The firmware's velocity controller, limited by the pack.
         let bus = self.battery.bus_voltage;
+        let ramp = p.max_acceleration * dt;
         for i in 0..2 {
+            let target = self.target[i] / 1000.0;
+            self.setpoint[i] += (target - self.setpoint[i]).clamp(-ramp, ramp);
             let speed = self.omega[i] * self.radii[i];
-            let request = self.pids[i].update(&p.pid, self.target[i] / 1000.0, speed, dt, bus);
+            let request = self.pids[i].update(&p.pid, self.setpoint[i], speed, dt, bus);
             self.applied[i] = request.clamp(-bus, bus);
         }
 
@@ -803,7 +836,8 @@ impl SimCreate {
         let s = [0, 1].map(|i| m.wheels[i].radius * self.turned[i]);
         let distance = 1000.0 * 0.5 * (s[0] + s[1]) + self.residual[0];
         let angle = ((s[1] - s[0]) / m.track).to_degrees() + self.residual[1];
-        let (distance_mm, angle_deg) = (distance.round(), angle.round());
+        // (+ 0.0: a rounded −0.3 reads 0, not −0.)
+        let (distance_mm, angle_deg) = (distance.round() + 0.0, angle.round() + 0.0);
         self.residual = [distance - distance_mm, angle - angle_deg];
         let span = self.steps_per_cycle as f64 * PHYSICS_STEP;
         self.packet = Packet {
@@ -894,11 +928,12 @@ impl SimCreate {
                 sd * z
             }
         };
-        let wall_signal = (wall_clean + normal(noise.wall_signal)).max(0.0);
+        let wall_signal = (wall_clean + normal(noise.wall_signal)).clamp(0.0, SIGNAL_CEILING);
         values[ch.wall_signal] = wall_signal;
         values[ch.wall] = bit(wall_signal.round() >= p.wall.threshold);
         for k in 0..4 {
-            values[ch.cliff_signal[k]] = cliff_clean[k].0 + normal(noise.cliff_signal);
+            values[ch.cliff_signal[k]] =
+                (cliff_clean[k].0 + normal(noise.cliff_signal)).min(SIGNAL_CEILING);
             values[ch.cliff[k]] = bit(cliff_clean[k].1);
         }
         values[ch.left_velocity] = 1000.0 * packet.wheel_speed[0] + normal(noise.wheel_velocity);
