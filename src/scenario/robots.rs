@@ -367,17 +367,19 @@ pub fn sim_landmark(world: &crate::sim::World, name: &str) -> Option<[f64; 2]> {
     }
 }
 
-/// The load of thesis §9: a 5 lb (2.27 kg) weight in the cargo bay.
-pub const CREATE_LOAD_KG: f64 = 2.27;
-
-/// The simulated Create carries out the world events of a scenario.
+/// The simulated Create carries out the world events of a scenario: the lamp, the floor, the
+/// battery, and the thesis's load in its cargo bay (§9: 5 lb, `create.load_mass` of its
+/// configuration).
 impl ScenarioRobot for crate::sim::SimCreate {
     fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
         let result = match event {
             WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
             WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
             WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
-            WorldEvent::AddLoad => self.set_cargo_mass(CREATE_LOAD_KG),
+            WorldEvent::AddLoad => {
+                let load = self.config().create.load_mass;
+                self.set_cargo_mass(load)
+            }
             WorldEvent::RemoveLoad => self.set_cargo_mass(0.0),
             WorldEvent::ReplaceBattery => {
                 self.replace_battery();
@@ -403,26 +405,5 @@ impl ScenarioRobot for crate::sim::SimCreate {
 
     fn landmark(&self, name: &str) -> Option<[f64; 2]> {
         sim_landmark(self.world(), name)
-    }
-}
-
-/// The simulated Create carries out the world events of a scenario: the lamp, the floor, and
-/// the thesis's load in its cargo bay (§9: 5 lb, `create.load_mass` of its configuration).
-impl ScenarioRobot for crate::sim::SimCreate {
-    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
-        let result = match event {
-            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
-            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
-            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
-            WorldEvent::AddLoad => {
-                let load = self.config().create.load_mass;
-                self.set_cargo_mass(load)
-            }
-            WorldEvent::RemoveLoad => self.set_cargo_mass(0.0),
-        };
-        result.map_err(|e| RobotError::Device {
-            robot: "create".into(),
-            message: e.to_string(),
-        })
     }
 }
