@@ -539,6 +539,7 @@ fn a_scenario_builds_the_create_and_its_events_load_and_unload_it() {
     let spec = RobotSpec::Simulated {
         kind: SimulatedKind::Create,
         control_period: 0.03,
+        actions: horde_twin::robot::create_actions(),
     };
     let mut robot = build_robot(&spec, 3).unwrap();
     assert_eq!(robot.legend().robot(), "create");
