@@ -46,6 +46,12 @@ pub enum Command {
         /// and actions; everything when omitted.
         what: Option<String>,
     },
+    /// Draw a simulated run at given ticks: the pen from above, a chase view behind the robot,
+    /// or its front camera. Prints the path of each PNG it writes.
+    ///
+    /// A run directory is re-simulated with the actions its log recorded (and its seed); a
+    /// scenario file with its behaviour and seed. No learning is redone.
+    Render(RenderArgs),
     /// Measure the reference and the fast Horde on nexting-shaped work, in the same run.
     ///
     /// Each measurement runs in its own process so that its peak memory is its own.
@@ -118,4 +124,32 @@ pub struct BenchArgs {
     /// Internal: measure one configuration and print it as JSON.
     #[arg(long, hide = true)]
     pub worker: Option<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// A run's output directory, or a scenario file (TOML) with a simulated robot.
+    pub source: PathBuf,
+    /// The ticks to draw, comma-separated (tick t shows the robot as it observed S_t).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub at: Vec<u64>,
+    /// The views, comma-separated: `top`, `chase`, `camera`.
+    #[arg(long, value_delimiter = ',', default_value = "top")]
+    pub view: Vec<String>,
+    /// Image width in pixels (the camera view is always its camera's 160 × 120).
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 640)]
+    pub height: u32,
+    /// Draw the robot's path from tick 0.
+    #[arg(long)]
+    pub trail: bool,
+    /// Colour the trail by this demon's logged prediction (a run directory); implies --trail.
+    #[arg(long)]
+    pub demon: Option<String>,
+    /// A directory for the PNGs, or a `.png` file for a single picture (default:
+    /// `RUN_DIR/snapshots/`, or `snapshots/` for a scenario file).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }

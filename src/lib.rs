@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod horde;
 pub mod oi;
+pub mod render;
 pub mod robot;
 pub mod scenario;
 pub mod sim;

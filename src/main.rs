@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use cli::{BenchArgs, Cli, Command, ReplayArgs, RunArgs};
+use cli::{BenchArgs, Cli, Command, RenderArgs, ReplayArgs, RunArgs};
 use horde_twin::bench::{self as workload, Implementation, Measurement, Workload};
 use horde_twin::horde::LearnerKind;
 use horde_twin::horde::features::{self, ChannelRange};
@@ -67,6 +67,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Replay(args) => replay(&args, quiet),
         Command::Eval { run_dir } => eval(&run_dir, quiet),
         Command::List { what } => list(what.as_deref()),
+        Command::Render(args) => render(&args),
         Command::Bench(args) => bench(&args),
         Command::DemoLog { out, ticks, seed } => {
             std::fs::write(&out, scenario::demo::demo_log(ticks, seed))
@@ -241,6 +242,30 @@ fn eval(run_dir: &Path, quiet: bool) -> Result<ExitCode> {
         );
     }
     report_checks(&e.checks, quiet)
+}
+
+fn render(args: &RenderArgs) -> Result<ExitCode> {
+    let views = args
+        .view
+        .iter()
+        .map(|v| {
+            scenario::ViewKind::parse(v)
+                .with_context(|| format!("unknown view `{v}`: choose `top`, `chase` or `camera`"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let options = scenario::SnapshotOptions {
+        at: args.at.clone(),
+        views,
+        width: args.width,
+        height: args.height,
+        trail: args.trail || args.demon.is_some(),
+        demon: args.demon.clone(),
+        out: args.out.clone(),
+    };
+    for path in scenario::snapshot(&args.source, &options)? {
+        println!("{}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn list(what: Option<&str>) -> Result<ExitCode> {

@@ -20,7 +20,7 @@ use toml::Spanned;
 use super::behaviour::{BehaviourSpec, WallFollower};
 use super::error::{ScenarioError, SourceText};
 use super::log::{LogData, ReadOptions};
-use super::robots::{LegendSource, Replay, RobotSpec, SimulatedKind};
+use super::robots::{CameraSpec, LegendSource, Replay, RobotSpec, SimulatedKind};
 use super::schema::*;
 use crate::horde::features::{
     self, ChannelRange, FeatureFunction, FeatureSpec, PREDICTION_PREFIX, PassThrough, TilingGroup,
@@ -29,6 +29,7 @@ use crate::horde::{
     Cumulant, DemonId, Expression, GibbsPolicy, Horde, HordeError, LearnerKind, LearnerParams,
     Question, SparseVec, StepSize, TargetPolicy, Termination,
 };
+use crate::render::PixelSampler;
 use crate::robot::{
     ActionSet, ChannelKind, ChannelSpec, Command, Legend, create_actions, create_legend,
     critterbot_actions, critterbot_legend,
@@ -139,6 +140,8 @@ pub struct Scenario {
     pub record: RecordSpec,
     pub events: Vec<ScheduledEvent>,
     pub checks: Checks,
+    /// `[render]`: pictures of the run.
+    pub render: Option<super::pictures::RenderSpec>,
 }
 
 impl Scenario {
@@ -374,7 +377,7 @@ impl<'a> Validator<'a> {
             (None, None) => 0,
         };
 
-        let robot = self.robot(&raw.robot, raw.control_period.as_ref())?;
+        let robot = self.robot(&raw.robot, raw.control_period.as_ref(), seed)?;
         let (robot_spec, legend, actions, control_period) = robot;
         let replay = match &robot_spec {
             RobotSpec::Replay(r) => Some(Arc::clone(r)),
@@ -495,6 +498,10 @@ impl<'a> Validator<'a> {
         let record = self.record(&raw.record)?;
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
         let checks = self.checks(&raw.checks)?;
+        let render = match &raw.render {
+            None => None,
+            Some(r) => Some(self.render(r, &robot_spec, ticks, &demons)?),
+        };
 
         if let RobotSpec::Simulated { kind, .. } = &robot_spec
             && !kind.available()
@@ -528,6 +535,7 @@ impl<'a> Validator<'a> {
             record,
             events,
             checks,
+            render,
         })
     }
 
@@ -537,6 +545,7 @@ impl<'a> Validator<'a> {
         &self,
         raw: &Spanned<RawRobot>,
         control_period: Option<&Spanned<f64>>,
+        seed: u64,
     ) -> Result2<(RobotSpec, Legend, ActionSet, f64)> {
         let r = raw.get_ref();
         let kind = r.kind.get_ref().as_str();
@@ -613,10 +622,36 @@ impl<'a> Validator<'a> {
                     }
                     None => default_period,
                 };
+                let camera = match &r.camera {
+                    None => None,
+                    Some(c) => {
+                        let c = c.get_ref();
+                        let n = *c.pixels.get_ref();
+                        let seed = c.seed.map_or(seed, |s| s as u64);
+                        let sampler = usize::try_from(n)
+                            .ok()
+                            .and_then(|n| PixelSampler::new(n, 160, 120, seed).ok())
+                            .ok_or_else(|| {
+                                self.err(
+                                    c.pixels.span(),
+                                    format!(
+                                        "`pixels` = {n} is not allowed: the camera has 160 × 120 \
+                                         pixels, so pick 1..=19200"
+                                    ),
+                                )
+                            })?;
+                        Some(CameraSpec { sampler })
+                    }
+                };
+                let legend = match &camera {
+                    None => legend,
+                    Some(c) => super::camera::with_camera_channels(&legend, &c.sampler),
+                };
                 Ok((
                     RobotSpec::Simulated {
                         kind: sim,
                         control_period: period,
+                        camera,
                     },
                     legend,
                     actions,
@@ -624,6 +659,13 @@ impl<'a> Validator<'a> {
                 ))
             }
             None => {
+                if let Some(c) = &r.camera {
+                    return Err(self.err(
+                        c.span(),
+                        "`[robot.camera]` applies only to a simulated robot: a replayed log \
+                         brings its camera channels with it",
+                    ));
+                }
                 let Some(log) = &r.log else {
                     return Err(self.err(
                         raw.span(),
@@ -1339,6 +1381,36 @@ impl<'a> Validator<'a> {
                 bias: f.bias.unwrap_or(true),
             }
         };
+        let mut spec = spec;
+        if let Some(bins) = &f.camera_bins {
+            let b = usize::try_from(*bins.get_ref())
+                .ok()
+                .filter(|b| (2..=256).contains(b))
+                .ok_or_else(|| {
+                    self.err(
+                        bins.span(),
+                        format!(
+                            "`camera_bins` = {} is not allowed: it must lie in 2..=256 (the thesis \
+                             uses 16)",
+                            bins.get_ref()
+                        ),
+                    )
+                })?;
+            let pixels: Vec<&str> = legend
+                .names()
+                .filter(|n| n.starts_with("Camera."))
+                .collect();
+            if pixels.is_empty() {
+                return Err(self.err(
+                    bins.span(),
+                    "`camera_bins` bins the camera's pixel channels, and this robot has none: add \
+                     `[robot.camera]` with `pixels = N`",
+                ));
+            }
+            for name in pixels {
+                spec.groups.push(TilingGroup::new([name.to_owned()], b, 1));
+            }
+        }
         let mut ranges = Vec::new();
         for r in f.prediction_ranges.iter().flatten() {
             let r = r.get_ref();
@@ -2034,6 +2106,138 @@ impl<'a> Validator<'a> {
         }
         out.sort_by_key(|e| e.tick);
         Ok(out)
+    }
+
+    fn render(
+        &self,
+        raw: &Spanned<RawRender>,
+        robot: &RobotSpec,
+        ticks: u64,
+        demons: &[DemonSpec],
+    ) -> Result2<super::pictures::RenderSpec> {
+        use super::pictures::{RenderSpec, ViewKind};
+        if !matches!(robot, RobotSpec::Simulated { .. }) {
+            return Err(self.err(
+                raw.span(),
+                "`[render]` draws a simulated robot's world, and a replayed log has none: \
+                 render the run that recorded it (`horde render RUN_DIR`)",
+            ));
+        }
+        let r = raw.get_ref();
+        let count = |key: &str, v: &Option<Spanned<i64>>, min: i64, max: i64| -> Result2<u64> {
+            match v {
+                None => Ok(0),
+                Some(v) => {
+                    let n = *v.get_ref();
+                    if (min..=max).contains(&n) {
+                        Ok(n as u64)
+                    } else {
+                        Err(self.err(
+                            v.span(),
+                            format!("`{key}` = {n} is not allowed: it must lie in {min}..={max}"),
+                        ))
+                    }
+                }
+            }
+        };
+        let view = match &r.view {
+            None => ViewKind::Top,
+            Some(v) => ViewKind::parse(v.get_ref()).ok_or_else(|| {
+                self.err(
+                    v.span(),
+                    format!(
+                        "unknown view `{}`: allowed: {}",
+                        v.get_ref(),
+                        crate::render::VIEW_NAMES.join(", ")
+                    ),
+                )
+            })?,
+        };
+        let max_side = i64::from(crate::render::MAX_SIDE);
+        let (width, height) = match &r.size {
+            None => (480, 480),
+            Some(size) => match size.get_ref().as_slice() {
+                [w, h] => {
+                    let side = |v: &Spanned<i64>| -> Result2<u32> {
+                        let n = *v.get_ref();
+                        if (16..=max_side).contains(&n) {
+                            Ok(n as u32)
+                        } else {
+                            Err(self.err(
+                                v.span(),
+                                format!(
+                                    "an image side of {n} pixels is not allowed: it must lie in \
+                                     16..={max_side}"
+                                ),
+                            ))
+                        }
+                    };
+                    (side(w)?, side(h)?)
+                }
+                _ => {
+                    return Err(self.err(
+                        size.span(),
+                        "`size` is `[width, height]` in pixels, e.g. `[640, 480]`",
+                    ));
+                }
+            },
+        };
+        let every = count("every", &r.every, 1, i64::MAX)?;
+        let camera_every = count("camera_every", &r.camera_every, 1, i64::MAX)?;
+        let delay_ms = match &r.delay_ms {
+            None => 100,
+            d => count("delay_ms", d, 10, 60_000)? as u32,
+        };
+        let mut at = Vec::new();
+        for t in r.at.iter().flatten() {
+            let n = *t.get_ref();
+            if !(0..=ticks as i64).contains(&n) {
+                return Err(self.err(
+                    t.span(),
+                    format!("tick {n} is not allowed: the run has ticks 0..={ticks}"),
+                ));
+            }
+            at.push(n as u64);
+        }
+        let demon = |name: &Spanned<String>| -> Result2<usize> {
+            demons
+                .iter()
+                .position(|d| &d.name == name.get_ref())
+                .ok_or_else(|| {
+                    self.err(
+                        name.span(),
+                        format!("`{}` names no demon of this scenario", name.get_ref()),
+                    )
+                })
+        };
+        let trail_demon = r.trail_demon.as_ref().map(demon).transpose()?;
+        let bars = r
+            .bars
+            .iter()
+            .flatten()
+            .map(demon)
+            .collect::<Result2<Vec<_>>>()?;
+        if every == 0 && at.is_empty() && camera_every == 0 {
+            return Err(self.err(
+                raw.span(),
+                "`[render]` draws nothing: give `every = N` (a video frame every N ticks), \
+                 `at = [ticks]` (pictures) or `camera_every = N` (camera frames)",
+            ));
+        }
+        Ok(RenderSpec {
+            view,
+            width,
+            height,
+            every,
+            gif: r.gif.unwrap_or(true),
+            frames: r.frames.unwrap_or(false),
+            delay_ms,
+            at,
+            camera_every,
+            trail: r.trail.unwrap_or(true),
+            trail_demon,
+            bars,
+        })
     }
 
     fn checks(&self, raw: &RawChecks) -> Result2<Checks> {

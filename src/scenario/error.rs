@@ -56,6 +56,8 @@ pub enum RunError {
         at: String,
         source: HordeError,
     },
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
     #[error("{0}")]
     Other(String),
 }

@@ -10,8 +10,10 @@
 //! Nothing is written before a scenario is valid.
 
 mod behaviour;
+mod camera;
 mod config;
 mod error;
+mod pictures;
 mod plot;
 mod robots;
 mod runner;
@@ -22,13 +24,16 @@ pub mod log;
 pub mod report;
 
 pub use behaviour::{Behaviour, BehaviourSpec, WallFollower};
+pub use camera::CameraRobot;
 pub use config::{
     Checks, DemonSpec, EventKind, Overrides, PredictionInput, RecordSpec, RobotFile, Scenario,
     ScheduledEvent, WorldEvent, parse, parse_reader, parse_str,
 };
 pub use error::{RunError, ScenarioError};
+pub use pictures::{Painter, RenderSpec, SnapshotOptions, ViewKind, camera_of, snapshot};
 pub use robots::{
-    LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SimulatedKind, build_robot,
+    CameraSpec, LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SimView,
+    SimulatedKind, build_robot,
 };
 pub use runner::{
     NoProgress, Progress, ProgressStatus, RunFile, RunOptions, RunOutcome, run, run_with_robot,

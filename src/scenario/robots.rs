@@ -18,6 +18,21 @@ pub trait ScenarioRobot: Robot {
             message: format!("{event:?} changes a simulated world, and this robot is not one"),
         })
     }
+
+    /// The simulated world and where the robot is in it, read-only, for pictures; `None` for a
+    /// robot that is not simulated.
+    fn sim_view(&self) -> Option<SimView<'_>> {
+        None
+    }
+}
+
+/// What a picture of a simulated robot needs: its world (the pen, the lamps now) and its pose.
+#[derive(Clone, Copy, Debug)]
+pub struct SimView<'a> {
+    pub world: &'a crate::sim::World,
+    pub pose: crate::sim::Pose2,
+    /// Which simulated robot it is.
+    pub kind: SimulatedKind,
 }
 
 impl ScenarioRobot for ScriptedRobot {}
@@ -94,9 +109,17 @@ pub enum RobotSpec {
     Simulated {
         kind: SimulatedKind,
         control_period: f64,
+        /// The front camera's pixels as extra channels (`[robot.camera]`).
+        camera: Option<CameraSpec>,
     },
     /// A log, replayed row by row.
     Replay(Arc<Replay>),
+}
+
+/// `[robot.camera]`, resolved: which pixels of the front camera join the observation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSpec {
+    pub sampler: crate::render::PixelSampler,
 }
 
 /// Builds the robot a scenario names. `seed` seeds whatever is random in a simulated world.
@@ -118,6 +141,7 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
         RobotSpec::Simulated {
             kind: SimulatedKind::Critterbot,
             control_period,
+            camera,
         } => {
             let config = crate::sim::SimConfig {
                 control_period: *control_period,
@@ -128,7 +152,13 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
                     robot: "critterbot".into(),
                     message: e.to_string(),
                 })?;
-            Ok(Box::new(robot))
+            match camera {
+                None => Ok(Box::new(robot)),
+                Some(camera) => Ok(Box::new(super::camera::CameraRobot::new(
+                    Box::new(robot),
+                    camera.sampler.clone(),
+                )?)),
+            }
         }
         RobotSpec::Simulated { kind, .. } => Err(RobotError::Device {
             robot: kind.name().to_owned(),
@@ -220,5 +250,13 @@ impl ScenarioRobot for crate::sim::SimCritterbot {
             }
         };
         result.map_err(|e| device(e.to_string()))
+    }
+
+    fn sim_view(&self) -> Option<SimView<'_>> {
+        Some(SimView {
+            world: self.world(),
+            pose: self.pose(),
+            kind: SimulatedKind::Critterbot,
+        })
     }
 }

@@ -278,6 +278,10 @@ pub fn run_with_robot(
             source,
         })?;
     let mut predictions = horde.predictions();
+    let mut recorder = match &scenario.render {
+        Some(spec) => Some(super::pictures::Recorder::new(scenario, spec, out)?),
+        None => None,
+    };
     let mut events = scenario.events.iter().peekable();
     let started = Instant::now();
     let period = Duration::from_secs_f64(scenario.control_period);
@@ -299,6 +303,9 @@ pub fn run_with_robot(
                         .map_err(|source| RunError::Robot { tick: t, source })?;
                 }
             }
+        }
+        if let Some(recorder) = &mut recorder {
+            recorder.tick(t, false, robot, &predictions)?;
         }
         let (a_t, mu_t) = behaviour.choose(t, &obs_t, &mut rng);
         let action_name = scenario.actions.name(a_t).unwrap_or("?");
@@ -377,6 +384,12 @@ pub fn run_with_robot(
         &pick(&predictions, &logged_demons, all_logged),
     )?;
     log.finish()?;
+    if let Some(mut recorder) = recorder {
+        recorder.tick(ticks, true, robot, &predictions)?;
+        for path in recorder.finish() {
+            tracing::info!("wrote {}", path.display());
+        }
+    }
     let wall_seconds = started.elapsed().as_secs_f64();
     progress.finish();
 
@@ -448,6 +461,7 @@ alpha_h = 0.01
         s.robot = RobotSpec::Simulated {
             kind: crate::scenario::SimulatedKind::Critterbot,
             control_period: 0.1,
+            camera: None,
         };
         s
     }

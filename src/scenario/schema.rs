@@ -37,6 +37,7 @@ pub(crate) struct RawScenario {
     pub events: Vec<Spanned<RawEvent>>,
     #[serde(default)]
     pub checks: RawChecks,
+    pub render: Option<Spanned<RawRender>>,
 }
 
 /// `length = { ticks = 3000 }` or `length = { seconds = 300.0 }`.
@@ -66,6 +67,17 @@ pub(crate) struct RawRobot {
     pub channels: Option<Vec<Spanned<RawChannel>>>,
     /// Replay: the names of the discrete actions, in index order.
     pub actions: Option<Vec<Spanned<String>>>,
+    /// Simulated: the front camera's pixels as observation channels.
+    pub camera: Option<Spanned<RawCamera>>,
+}
+
+/// `[robot.camera]`: `pixels` random pixels of the front camera (drawn with `seed`, default the
+/// scenario's) join the observation as channels `Camera.rRRRcCCC.R`/`.G`/`.B`, 0–255.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawCamera {
+    pub pixels: Spanned<i64>,
+    pub seed: Option<i64>,
 }
 
 /// One channel of an inline legend.
@@ -141,6 +153,9 @@ pub(crate) struct RawFeatures {
     pub bias: Option<bool>,
     /// The range of every `prediction:NAME` input, by demon name.
     pub prediction_ranges: Option<Vec<Spanned<RawPredictionRange>>>,
+    /// Bin each camera pixel channel (`[robot.camera]`) into this many one-hot tiles: one
+    /// tiling of this many intervals per channel (thesis §9.2: 16).
+    pub camera_bins: Option<Spanned<i64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -311,4 +326,32 @@ pub(crate) struct RawChecks {
     pub mean_nmse_at_most: Option<Spanned<f64>>,
     pub diverged_at_most: Option<Spanned<i64>>,
     pub ticks_per_second_at_least: Option<Spanned<f64>>,
+}
+
+/// `[render]`: pictures of a simulated run (snapshots, a video, camera frames).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRender {
+    /// `top` (default), `chase` or `camera`.
+    pub view: Option<Spanned<String>>,
+    /// `[width, height]` in pixels (default `[480, 480]`).
+    pub size: Option<Spanned<Vec<Spanned<i64>>>>,
+    /// A video frame every this many ticks (default: none).
+    pub every: Option<Spanned<i64>>,
+    /// Write the video as `run.gif` (default true when `every` is given).
+    pub gif: Option<bool>,
+    /// Write each video frame as `frames/frame-TICK.png` (default false).
+    pub frames: Option<bool>,
+    /// How long each GIF frame shows, ms (default 100).
+    pub delay_ms: Option<Spanned<i64>>,
+    /// Single pictures at these ticks, `snapshot-VIEW-TICK.png`.
+    pub at: Option<Vec<Spanned<i64>>>,
+    /// Write the robot's camera frame every this many ticks, `camera/camera-TICK.png`.
+    pub camera_every: Option<Spanned<i64>>,
+    /// Draw the robot's path (default true).
+    pub trail: Option<bool>,
+    /// Colour the trail by this demon's prediction.
+    pub trail_demon: Option<Spanned<String>>,
+    /// Draw these demons' predictions as bars.
+    pub bars: Option<Vec<Spanned<String>>>,
 }
