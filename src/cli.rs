@@ -121,6 +121,10 @@ pub struct BenchArgs {
     /// GTD(λ) + RUPEE demon).
     #[arg(long, default_value_t = 90000)]
     pub reference_up_to: usize,
+    /// Measure the renderer instead: frames per second of 640 × 480 top-down snapshots and of
+    /// 160 × 120 camera frames, on the adapter it finds.
+    #[arg(long)]
+    pub render: bool,
     /// Internal: measure one configuration and print it as JSON.
     #[arg(long, hide = true)]
     pub worker: Option<String>,

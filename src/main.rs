@@ -362,6 +362,22 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
     if let Some(which) = &args.worker {
         return bench_worker(which, args);
     }
+    if args.render {
+        let mut renderer = horde_twin::render::Renderer::new()?;
+        println!("renderer on {}", renderer.adapter());
+        for (label, camera, w, h) in [
+            ("top-down snapshot", false, 640, 480),
+            ("camera frame", true, 160, 120),
+        ] {
+            let fps =
+                horde_twin::render::frames_per_second(&mut renderer, camera, w, h, args.seconds)?;
+            println!(
+                "  {label:<18} {w:>4} × {h:<4} {fps:>8.1} frames/s ({:.2} ms a frame)",
+                1e3 / fps
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let exe = std::env::current_exe()?;
     let run_worker = |workload: &str, implementation: &str, demons: usize| -> Result<Measurement> {

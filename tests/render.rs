@@ -409,3 +409,57 @@ fn render_options_are_validated_with_their_position() {
     let e = bad("every = 10\n", "colour = 1\n");
     assert!(e.contains("unknown field `colour`"), "{e}");
 }
+
+#[test]
+fn horde_render_prints_the_path_of_each_png_it_writes() {
+    let _guard = renderer(); // one driver at a time
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("camera.toml");
+    std::fs::write(&file, CAMERA_SCENARIO).unwrap();
+    let horde = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_horde"))
+            .arg("render")
+            .arg(&file)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let out = dir.path().join("pictures");
+    let done = horde(&[
+        "--at",
+        "0,12",
+        "--view",
+        "top,camera",
+        "--width",
+        "80",
+        "--height",
+        "60",
+        "--trail",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let stdout = String::from_utf8(done.stdout).unwrap();
+    let paths: Vec<&str> = stdout.lines().collect();
+    assert_eq!(paths.len(), 4, "{stdout}");
+    assert!(
+        paths[1].ends_with("camera-demo-camera-000000.png"),
+        "{stdout}"
+    );
+    for (path, size) in paths
+        .iter()
+        .zip([(80, 60), (160, 120), (80, 60), (160, 120)])
+    {
+        assert_eq!(image::open(path).unwrap().into_rgb8().dimensions(), size);
+    }
+    let bad = horde(&["--at", "3", "--view", "side"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown view `side`"));
+    let late = horde(&["--at", "31"]);
+    assert_eq!(late.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&late.stderr).contains("past the end"));
+}

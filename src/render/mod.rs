@@ -31,3 +31,36 @@ pub use renderer::{MAX_SIDE, Renderer};
 pub use scene::{Part, RobotVisual, Scene, Vertex, palette};
 pub use video::{FrameWriter, save_png};
 pub use view::{CameraPose, VIEW_NAMES, View, project};
+
+/// How fast `renderer` draws the pen with the Critterbot (turning a little each frame, the scene
+/// rebuilt and the image read back every time) from `view`, at `width` × `height`, measured
+/// for at least `seconds` and 5 frames: frames per second.
+pub fn frames_per_second(
+    renderer: &mut Renderer,
+    camera: bool,
+    width: u32,
+    height: u32,
+    seconds: f64,
+) -> Result<f64, RenderError> {
+    let pen = crate::sim::Pen::rlai();
+    let robot = RobotVisual::critterbot();
+    let started = std::time::Instant::now();
+    let mut frames = 0u32;
+    while frames < 5 || started.elapsed().as_secs_f64() < seconds {
+        let pose = crate::sim::Pose2::new(1.0, 1.0, 0.01 * f64::from(frames));
+        let scene = Scene::from_pen(&pen).with_robot(&robot, pose);
+        let (view, w, h) = if camera {
+            let c = CameraPose::critterbot_front(pose);
+            (View::Camera(c), c.width, c.height)
+        } else {
+            let view = View::TopDown {
+                size: pen.size(),
+                margin: 0.08,
+            };
+            (view, width, height)
+        };
+        std::hint::black_box(renderer.render(&scene, &view, w, h)?);
+        frames += 1;
+    }
+    Ok(f64::from(frames) / started.elapsed().as_secs_f64())
+}

@@ -140,8 +140,12 @@ pub fn draw_trail(
     });
     let width = (w.min(h) / 200).max(1) + 1;
     let mut canvas = Canvas(image);
+    // Points far outside the image (near a perspective camera's plane) are left out, segment
+    // by segment: they would only draw long lines from nowhere.
+    let (fw, fh) = (w as f32, h as f32);
     let at = |p: &TrailPoint| {
         project(matrix, [p.position[0], p.position[1], 0.01], w, h)
+            .filter(|[x, y]| (-fw..=2.0 * fw).contains(x) && (-fh..=2.0 * fh).contains(y))
             .map(|[x, y]| Point::new(x.round() as i32, y.round() as i32))
     };
     for pair in trail.windows(2) {
@@ -224,5 +228,22 @@ mod tests {
         assert_eq!(p, prediction_color(1.0, 0.0, 1.0), "{p:?}");
         assert_eq!(image.get_pixel(5, 5).0, [0, 0, 0]);
         assert!(prediction_color(0.0, 0.0, 1.0)[2] > 200, "low is blue");
+    }
+
+    #[test]
+    fn a_trail_through_a_perspective_camera_leaves_out_what_it_cannot_draw() {
+        let pose = crate::sim::Pose2::new(1.0, 1.0, 0.0);
+        let m = View::Chase { pose }.matrix(64, 48).unwrap();
+        let mut image = RgbImage::new(64, 48);
+        // Behind the camera, under it, in front of it: no panic, and the visible part is drawn.
+        let trail: Vec<TrailPoint> = [-2.0, 0.1, 0.101, 1.2, 1.5]
+            .iter()
+            .map(|&x| TrailPoint {
+                position: [x, 1.0],
+                value: None,
+            })
+            .collect();
+        draw_trail(&mut image, &m, &trail, None);
+        assert!(image.pixels().any(|p| p.0 != [0, 0, 0]));
     }
 }
