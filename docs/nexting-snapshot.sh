@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The README's picture of the nexting run: 5 simulated minutes of scenarios/nexting-ci.toml (the
 # nexting experiment, thesis §5.3), then the pen from above at the last tick with the robot's
-# path of the last 5 minutes, coloured by the logged 2 s prediction of the forward light sensor,
+# path over those 5 minutes, coloured by the logged 2 s prediction of the forward light sensor,
 # Light0@0.95 (blue low, red high; as thesis Fig. 6.6: it turns red before the lamp comes into
 # view), and the chase view behind the robot. Deterministic: the same command draws the same pictures.
 #
