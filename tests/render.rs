@@ -463,3 +463,32 @@ fn horde_render_prints_the_path_of_each_png_it_writes() {
     assert_eq!(late.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&late.stderr).contains("past the end"));
 }
+
+#[test]
+fn the_creates_camera_sees_the_pen_turn_past() {
+    use horde_twin::sim::SimCreate;
+    let mut r = renderer();
+    let visual = RobotVisual::create();
+    let mut robot = SimCreate::in_rlai_pen(SimConfig::create_ideal(2)).unwrap();
+    let rotate = robot.actions().index_of("rotate_left").unwrap();
+    let frame = |r: &mut Renderer, robot: &SimCreate| {
+        let camera = CameraPose::from(robot.camera_pose());
+        let scene = Scene::from_world(robot.world()).with_robot(&visual, robot.pose());
+        r.render(&scene, &View::Camera(camera), camera.width, camera.height)
+            .unwrap()
+    };
+    let first = frame(&mut r, &robot);
+    assert_eq!(
+        first.dimensions(),
+        (160, 120),
+        "the Create's camera is 160 × 120"
+    );
+    // About a radian at the Create's 30 ms cycle.
+    for _ in 0..100 {
+        robot.step(&Command::Discrete(rotate)).unwrap();
+    }
+    assert!(robot.pose().theta > 0.7, "{:?}", robot.pose());
+    let turned = frame(&mut r, &robot);
+    let changed = differing(&first, &turned);
+    assert!(changed > 0.05, "only {:.1} % changed", 100.0 * changed);
+}

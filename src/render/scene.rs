@@ -496,6 +496,12 @@ impl RobotVisual {
             .expect("the bundled URDF is drawable (checked by its tests)")
     }
 
+    /// The bundled iRobot Create, `urdf/create.urdf`.
+    pub fn create() -> Self {
+        Self::from_urdf_str(crate::sim::CREATE_URDF, "urdf/create.urdf")
+            .expect("the bundled URDF is drawable (checked by its tests)")
+    }
+
     /// Reads a URDF file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, RenderError> {
         let path = path.as_ref();
@@ -630,6 +636,7 @@ mod tests {
         assert!(scene.triangles() > 100, "{}", scene.triangles());
         let robot = RobotVisual::critterbot();
         assert_eq!(robot.name(), "critterbot");
+        assert!(RobotVisual::create().triangles() > 100);
         let with = scene.clone().with_robot(&robot, Pose2::new(1.0, 1.0, 0.0));
         assert_eq!(with.triangles(), scene.triangles() + robot.triangles());
         // The robot sits where it was put: its vertices surround (1, 1).

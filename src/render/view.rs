@@ -39,10 +39,25 @@ impl CameraPose {
         }
     }
 
-    /// The stand-in for the Create's front camera on the Critterbot: 160 × 120 pixels from the
+    /// A front camera for the Critterbot, which had none (the Create's is
+    /// `crate::sim::SimCreate::camera_pose`): 160 × 120 pixels like the Create's, from the
     /// front of the body, 0.2 m up, looking forward and 5° down.
     pub fn critterbot_front(pose: Pose2) -> Self {
         Self::on_robot(pose, [0.165, 0.0, 0.2], 5.0, 160, 120)
+    }
+}
+
+/// The simulated Create's camera (`crate::sim::SimCreate::camera_pose`).
+impl From<crate::sim::CameraPose> for CameraPose {
+    fn from(c: crate::sim::CameraPose) -> Self {
+        Self {
+            position: c.position,
+            forward: c.forward,
+            up: c.up,
+            vertical_fov_deg: c.vertical_fov_deg,
+            width: c.width,
+            height: c.height,
+        }
     }
 }
 

@@ -61,9 +61,8 @@ impl ViewKind {
 
 /// The front camera of the simulated robot in `sim`.
 pub fn camera_of(sim: &SimView<'_>) -> CameraPose {
-    match sim.kind {
-        SimulatedKind::Critterbot | SimulatedKind::Create => CameraPose::critterbot_front(sim.pose),
-    }
+    sim.camera
+        .unwrap_or_else(|| CameraPose::critterbot_front(sim.pose))
 }
 
 /// A renderer with the robots' looks, ready to draw a simulated robot's world.
@@ -71,6 +70,7 @@ pub fn camera_of(sim: &SimView<'_>) -> CameraPose {
 pub struct Painter {
     renderer: Renderer,
     critterbot: RobotVisual,
+    create: RobotVisual,
 }
 
 impl Painter {
@@ -79,6 +79,7 @@ impl Painter {
         Ok(Self {
             renderer: Renderer::new()?,
             critterbot: RobotVisual::critterbot(),
+            create: RobotVisual::create(),
         })
     }
 
@@ -89,7 +90,11 @@ impl Painter {
 
     /// The scene of `sim`: its pen with the lamps as they are now, and the robot at its pose.
     pub fn scene(&self, sim: &SimView<'_>) -> Scene {
-        Scene::from_world(sim.world).with_robot(&self.critterbot, sim.pose)
+        let robot = match sim.kind {
+            SimulatedKind::Critterbot => &self.critterbot,
+            SimulatedKind::Create => &self.create,
+        };
+        Scene::from_world(sim.world).with_robot(robot, sim.pose)
     }
 
     /// Draws `sim` from `view` into `width` × `height` pixels (a camera view: the camera's own

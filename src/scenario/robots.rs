@@ -33,6 +33,8 @@ pub struct SimView<'a> {
     pub pose: crate::sim::Pose2,
     /// Which simulated robot it is.
     pub kind: SimulatedKind,
+    /// Its front camera, where it has one (the Create); the Critterbot gets a stand-in.
+    pub camera: Option<crate::render::CameraPose>,
 }
 
 impl ScenarioRobot for ScriptedRobot {}
@@ -257,6 +259,7 @@ impl ScenarioRobot for crate::sim::SimCritterbot {
             world: self.world(),
             pose: self.pose(),
             kind: SimulatedKind::Critterbot,
+            camera: None,
         })
     }
 }
