@@ -29,3 +29,18 @@ pub enum RenderError {
     #[error("cannot write `{path}`: {message}")]
     Write { path: String, message: String },
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_adapter_says_what_to_install() {
+        let e = RenderError::NoAdapter {
+            tried: "Vulkan and GL (EGL)".into(),
+        };
+        let m = e.to_string();
+        assert!(m.contains("mesa-vulkan-drivers libvulkan1"), "{m}");
+        assert!(m.contains("libegl-mesa0"), "{m}");
+    }
+}
