@@ -8,6 +8,7 @@ pub mod bench;
 pub mod drivers;
 pub mod horde;
 pub mod oi;
+pub mod render;
 pub mod robot;
 pub mod scenario;
 pub mod sim;

@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use cli::{BenchArgs, Cli, Command, ReplayArgs, RunArgs, StudyCommand, StudyGtdArgs};
+use cli::{BenchArgs, Cli, Command, RenderArgs, ReplayArgs, RunArgs, StudyCommand, StudyGtdArgs};
 use horde_twin::bench::{self as workload, Implementation, Measurement, Workload};
 use horde_twin::horde::LearnerKind;
 use horde_twin::horde::features::{self, ChannelRange};
@@ -68,6 +68,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Replay(args) => replay(&args, quiet),
         Command::Eval { run_dir } => eval(&run_dir, quiet),
         Command::List { what } => list(what.as_deref()),
+        Command::Render(args) => render(&args),
         Command::Bench(args) => bench(&args),
         Command::PlotChannels {
             log,
@@ -254,6 +255,30 @@ fn eval(run_dir: &Path, quiet: bool) -> Result<ExitCode> {
     report_checks(&e.checks, quiet)
 }
 
+fn render(args: &RenderArgs) -> Result<ExitCode> {
+    let views = args
+        .view
+        .iter()
+        .map(|v| {
+            scenario::ViewKind::parse(v)
+                .with_context(|| format!("unknown view `{v}`: choose `top`, `chase` or `camera`"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let options = scenario::SnapshotOptions {
+        at: args.at.clone(),
+        views,
+        width: args.width,
+        height: args.height,
+        trail: args.trail || args.demon.is_some(),
+        demon: args.demon.clone(),
+        out: args.out.clone(),
+    };
+    for path in scenario::snapshot(&args.source, &options)? {
+        println!("{}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn list(what: Option<&str>) -> Result<ExitCode> {
     let (robots, presets, learners) = match what {
         None => (true, true, true),
@@ -386,6 +411,22 @@ fn plot_channels(
 fn bench(args: &BenchArgs) -> Result<ExitCode> {
     if let Some(which) = &args.worker {
         return bench_worker(which, args);
+    }
+    if args.render {
+        let mut renderer = horde_twin::render::Renderer::new()?;
+        println!("renderer on {}", renderer.adapter());
+        for (label, camera, w, h) in [
+            ("top-down snapshot", false, 640, 480),
+            ("camera frame", true, 160, 120),
+        ] {
+            let fps =
+                horde_twin::render::frames_per_second(&mut renderer, camera, w, h, args.seconds)?;
+            println!(
+                "  {label:<18} {w:>4} × {h:<4} {fps:>8.1} frames/s ({:.2} ms a frame)",
+                1e3 / fps
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
     }
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let exe = std::env::current_exe()?;

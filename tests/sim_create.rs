@@ -575,6 +575,7 @@ fn a_scenario_builds_the_create_and_its_events_load_and_unload_it() {
     let spec = RobotSpec::Simulated {
         kind: SimulatedKind::Create,
         control_period: 0.02,
+        actions: horde_twin::robot::create_actions(),
     };
     let err = build_robot(&spec, 3).err().unwrap();
     assert!(err.to_string().contains("15 ms"), "{err}");

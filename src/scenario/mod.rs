@@ -10,9 +10,11 @@
 //! Nothing is written before a scenario is valid.
 
 mod behaviour;
+mod camera;
 mod config;
 mod control;
 mod error;
+mod pictures;
 pub mod plot;
 mod robots;
 mod runner;
@@ -23,15 +25,17 @@ pub mod log;
 pub mod report;
 
 pub use behaviour::{Behaviour, BehaviourSpec, WallFollower};
+pub use camera::CameraRobot;
 pub use config::{
     Checks, ControlTest, DemonSpec, EventKind, Overrides, PredictionInput, RecordSpec, RobotFile,
     Scenario, ScheduledEvent, WorldEvent, parse, parse_reader, parse_str,
 };
 pub use control::{ControlSummary, EpisodeReport};
 pub use error::{RunError, ScenarioError};
+pub use pictures::{Painter, RenderSpec, SnapshotOptions, ViewKind, camera_of, snapshot};
 pub use robots::{
-    LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SerialSpec, SerialTarget,
-    SimulatedKind, build_robot,
+    CameraSpec, LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SerialSpec,
+    SerialTarget, SimView, SimulatedKind, build_robot,
 };
 pub use runner::{
     NoProgress, Progress, ProgressStatus, RunFile, RunOptions, RunOutcome, run, run_with_robot,

@@ -41,6 +41,22 @@ pub trait ScenarioRobot: Robot {
         let _ = name;
         None
     }
+    /// The simulated world and where the robot is in it, read-only, for pictures; `None` for a
+    /// robot that is not simulated.
+    fn sim_view(&self) -> Option<SimView<'_>> {
+        None
+    }
+}
+
+/// What a picture of a simulated robot needs: its world (the pen, the lamps now) and its pose.
+#[derive(Clone, Copy, Debug)]
+pub struct SimView<'a> {
+    pub world: &'a crate::sim::World,
+    pub pose: crate::sim::Pose2,
+    /// Which simulated robot it is.
+    pub kind: SimulatedKind,
+    /// Its front camera, where it has one (the Create); the Critterbot gets a stand-in.
+    pub camera: Option<crate::render::CameraPose>,
 }
 
 impl ScenarioRobot for ScriptedRobot {}
@@ -121,6 +137,8 @@ pub enum RobotSpec {
         /// The discrete actions the robot is driven with (its built-in set, or one chosen by
         /// `action_set`).
         actions: ActionSet,
+        /// The front camera's pixels as extra channels (`[robot.camera]`).
+        camera: Option<CameraSpec>,
     },
     /// A log, replayed row by row.
     Replay(Arc<Replay>),
@@ -190,6 +208,12 @@ fn build_serial(spec: &SerialSpec) -> Result<Box<dyn ScenarioRobot>, RobotError>
     Ok(Box::new(driver))
 }
 
+/// `[robot.camera]`, resolved: which pixels of the front camera join the observation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSpec {
+    pub sampler: crate::render::PixelSampler,
+}
+
 /// Builds the robot a scenario names. `seed` seeds whatever is random in a simulated world.
 ///
 /// This is the seam where the simulator plugs in. A simulated robot
@@ -210,6 +234,7 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
             kind: SimulatedKind::Critterbot,
             control_period,
             actions,
+            camera,
         } => {
             let config = crate::sim::SimConfig {
                 control_period: *control_period,
@@ -221,11 +246,12 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
                     message: e.to_string(),
                 })?
                 .with_actions(actions.clone());
-            Ok(Box::new(robot))
+            with_camera(Box::new(robot), camera)
         }
         RobotSpec::Simulated {
             kind: SimulatedKind::Create,
             control_period,
+            camera,
             ..
         } => {
             let config = crate::sim::SimConfig {
@@ -237,10 +263,24 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
                     robot: "create".into(),
                     message: e.to_string(),
                 })?;
-            Ok(Box::new(robot))
+            with_camera(Box::new(robot), camera)
         }
         RobotSpec::Replay(replay) => Ok(Box::new(ReplayRobot::new(Arc::clone(replay)))),
         RobotSpec::Serial(spec) => build_serial(spec),
+    }
+}
+
+/// `robot`, with its front camera's pixels as extra channels when the scenario asks for them.
+fn with_camera(
+    robot: Box<dyn ScenarioRobot>,
+    camera: &Option<CameraSpec>,
+) -> Result<Box<dyn ScenarioRobot>, RobotError> {
+    match camera {
+        None => Ok(robot),
+        Some(camera) => Ok(Box::new(super::camera::CameraRobot::new(
+            robot,
+            camera.sampler.clone(),
+        )?)),
     }
 }
 
@@ -346,6 +386,15 @@ impl ScenarioRobot for crate::sim::SimCritterbot {
     fn landmark(&self, name: &str) -> Option<[f64; 2]> {
         sim_landmark(self.world(), name)
     }
+
+    fn sim_view(&self) -> Option<SimView<'_>> {
+        Some(SimView {
+            world: self.world(),
+            pose: self.pose(),
+            kind: SimulatedKind::Critterbot,
+            camera: None,
+        })
+    }
 }
 
 /// A landmark of a simulated world on its floor plan: the first lamp, the dock's face, the
@@ -405,5 +454,14 @@ impl ScenarioRobot for crate::sim::SimCreate {
 
     fn landmark(&self, name: &str) -> Option<[f64; 2]> {
         sim_landmark(self.world(), name)
+    }
+
+    fn sim_view(&self) -> Option<SimView<'_>> {
+        Some(SimView {
+            world: self.world(),
+            pose: crate::sim::SimCreate::pose(self),
+            kind: SimulatedKind::Create,
+            camera: Some(self.camera_pose().into()),
+        })
     }
 }

@@ -278,6 +278,10 @@ pub fn run_with_robot(
             source,
         })?;
     let mut predictions = horde.predictions();
+    let mut recorder = match &scenario.render {
+        Some(spec) => Some(super::pictures::Recorder::new(scenario, spec, out)?),
+        None => None,
+    };
     let mut events = scenario.events.iter().peekable();
     // The features and the series of the demon compared with its best static weights.
     let mut best_static = scenario.record.best_static.map(|k| {
@@ -309,6 +313,9 @@ pub fn run_with_robot(
                         .map_err(|source| RunError::Robot { tick: t, source })?;
                 }
             }
+        }
+        if let Some(recorder) = &mut recorder {
+            recorder.tick(t, false, robot, &predictions)?;
         }
         let greedy = match scenario.behaviour {
             BehaviourSpec::Greedy { demon, .. } => Some(
@@ -412,6 +419,12 @@ pub fn run_with_robot(
         &pick(&predictions, &logged_demons, all_logged),
     )?;
     log.finish()?;
+    if let Some(mut recorder) = recorder {
+        recorder.tick(ticks, true, robot, &predictions)?;
+        for path in recorder.finish() {
+            tracing::info!("wrote {}", path.display());
+        }
+    }
     if let Some(mut stream) = stream {
         stream.push((obs_t.values.clone(), 0, 1.0));
         for pass in 2..=scenario.training_passes {
@@ -559,6 +572,7 @@ alpha_h = 0.01
             kind: crate::scenario::SimulatedKind::Critterbot,
             control_period: 0.1,
             actions: s.actions.clone(),
+            camera: None,
         };
         s
     }
