@@ -540,6 +540,7 @@ fn a_scenario_builds_the_create_and_its_events_load_and_unload_it() {
         kind: SimulatedKind::Create,
         control_period: 0.03,
         actions: horde_twin::robot::create_actions(),
+        camera: None,
     };
     let mut robot = build_robot(&spec, 3).unwrap();
     assert_eq!(robot.legend().robot(), "create");
@@ -576,6 +577,7 @@ fn a_scenario_builds_the_create_and_its_events_load_and_unload_it() {
         kind: SimulatedKind::Create,
         control_period: 0.02,
         actions: horde_twin::robot::create_actions(),
+        camera: None,
     };
     let err = build_robot(&spec, 3).err().unwrap();
     assert!(err.to_string().contains("15 ms"), "{err}");
