@@ -272,7 +272,7 @@ fn a_simulated_robot_validates_the_rest_against_its_legend() {
             .replace("kind = \"random\"", "kind = \"greedy\"")
             .replace("persistence = 0.5\n", ""),
         "\"greedy\"",
-        &["not supported yet"],
+        &["behaviour `greedy` needs `demon`"],
     );
 }
 
