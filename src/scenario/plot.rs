@@ -228,12 +228,19 @@ pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
         }
         root.present().map_err(draw_error)?;
     }
-    let mut canvas = Canvas {
-        buf: &mut buf,
-        width: WIDTH,
-        height,
-    };
-    for l in &labels {
+    write_png(&mut buf, WIDTH, height, &labels, path)
+}
+
+/// Puts `labels` on an RGB buffer that plotters has drawn, and writes it as a PNG.
+fn write_png(
+    buf: &mut [u8],
+    width: u32,
+    height: u32,
+    labels: &[Label],
+    path: &Path,
+) -> Result<(), RunError> {
+    let mut canvas = Canvas { buf, width, height };
+    for l in labels {
         let font = if l.bold { &FONT_9X18_BOLD } else { &FONT_8X13 };
         let style = MonoTextStyle::new(font, Rgb888::new(0, 0, 0));
         let layout = TextStyleBuilder::new()
@@ -243,11 +250,16 @@ pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
         let _ = Text::with_text_style(&l.text, Point::new(l.at.0, l.at.1), style, layout)
             .draw(&mut canvas);
     }
-    image::save_buffer(path, &buf, WIDTH, height, image::ExtendedColorType::Rgb8).map_err(|e| {
-        RunError::Write {
-            path: path.to_owned(),
-            source: std::io::Error::other(e.to_string()),
-        }
+    image::save_buffer(
+        path,
+        canvas.buf,
+        width,
+        height,
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| RunError::Write {
+        path: path.to_owned(),
+        source: std::io::Error::other(e.to_string()),
     })
 }
 
@@ -591,26 +603,6 @@ pub fn channels_plot(
         });
         root.present().map_err(draw_error)?;
     }
-    let mut canvas = Canvas {
-        buf: &mut buf,
-        width,
-        height,
-    };
-    for l in &labels {
-        let font = if l.bold { &FONT_9X18_BOLD } else { &FONT_8X13 };
-        let style = MonoTextStyle::new(font, Rgb888::new(0, 0, 0));
-        let layout = TextStyleBuilder::new()
-            .alignment(l.align)
-            .baseline(l.baseline)
-            .build();
-        let _ = Text::with_text_style(&l.text, Point::new(l.at.0, l.at.1), style, layout)
-            .draw(&mut canvas);
-    }
-    image::save_buffer(path, &buf, width, height, image::ExtendedColorType::Rgb8).map_err(|e| {
-        RunError::Write {
-            path: path.to_owned(),
-            source: std::io::Error::other(e.to_string()),
-        }
-    })?;
+    write_png(&mut buf, width, height, &labels, path)?;
     Ok(rows.len())
 }
