@@ -84,6 +84,9 @@ pub enum Command {
     /// `HOST:PORT`). Any Open Interface client, `kind = "create-serial"` scenarios included,
     /// then drives it as the robot; it runs in real time until interrupted.
     Twin(TwinArgs),
+    /// Run every experiment of `reproduction.toml` (or some) and write `REPRODUCTION.md`: a row
+    /// per experiment with the thesis's result, the twin's, a plot and the command.
+    Reproduce(ReproduceArgs),
     /// Write the demo log of `scenarios/data/replay-demo.csv` (deterministic).
     #[command(hide = true)]
     DemoLog {
@@ -174,6 +177,31 @@ pub enum StudyCommand {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// The table of experiments.
+    #[arg(long, default_value = "reproduction.toml")]
+    pub table: PathBuf,
+    /// Run the short versions (minutes instead of hours); the Markdown says so.
+    #[arg(long)]
+    pub quick: bool,
+    /// Where each experiment's run directory goes (default `runs/reproduce`, or
+    /// `runs/reproduce-quick` with `--quick`); an experiment's directory is replaced.
+    #[arg(long)]
+    pub runs: Option<PathBuf>,
+    /// The Markdown file to write (default `REPRODUCTION.md`, or `REPRODUCTION-quick.md` with
+    /// `--quick`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Only these experiments (by directory name, e.g. `nexting`; repeatable). Rows of the
+    /// others are filled from their earlier runs if those exist.
+    #[arg(long)]
+    pub only: Vec<String>,
+    /// Run nothing: fill the table from the runs already in `--runs`.
+    #[arg(long)]
+    pub no_run: bool,
 }
 
 #[derive(Debug, clap::Args)]

@@ -9,6 +9,7 @@ pub mod drivers;
 pub mod horde;
 pub mod oi;
 pub mod render;
+pub mod reproduce;
 pub mod robot;
 pub mod scenario;
 pub mod sim;

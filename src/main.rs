@@ -12,7 +12,10 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use cli::{BenchArgs, Cli, Command, RenderArgs, ReplayArgs, RunArgs, StudyCommand, StudyGtdArgs};
+use cli::{
+    BenchArgs, Cli, Command, RenderArgs, ReplayArgs, ReproduceArgs, RunArgs, StudyCommand,
+    StudyGtdArgs,
+};
 use horde_twin::bench::{self as workload, Implementation, Measurement, Workload};
 use horde_twin::horde::LearnerKind;
 use horde_twin::horde::features::{self, ChannelRange};
@@ -80,6 +83,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Study(StudyCommand::Gtd(args)) => study_gtd(&args, quiet),
         Command::Study(StudyCommand::Merge { dirs, out }) => study_merge(&dirs, out, quiet),
         Command::Twin(args) => twin(&args),
+        Command::Reproduce(args) => reproduce(&args, quiet),
         Command::DemoLog { out, ticks, seed } => {
             std::fs::write(&out, scenario::demo::demo_log(ticks, seed))
                 .with_context(|| format!("cannot write `{}`", out.display()))?;
@@ -743,4 +747,147 @@ fn twin(args: &cli::TwinArgs) -> Result<ExitCode> {
         twin.serve_listener(&listener, &stop)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `horde reproduce`: runs each experiment as its row's command (this binary, so that the row's
+/// command is exactly what ran), then fills the table from each run's `summary.json`.
+fn reproduce(args: &ReproduceArgs, quiet: bool) -> Result<ExitCode> {
+    use horde_twin::reproduce::{Row, Table, fill, markdown};
+    let table = Table::from_file(&args.table)?;
+    let suffix = if args.quick { "-quick" } else { "" };
+    let runs = args
+        .runs
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("runs/reproduce{suffix}")));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("REPRODUCTION{suffix}.md")));
+    let known: Vec<String> = table.experiment.iter().map(|e| e.dir_name()).collect();
+    for name in &args.only {
+        if !known.contains(name) {
+            bail!(
+                "`--only {name}`: no such experiment in `{}`; allowed: {}",
+                args.table.display(),
+                known.join(", ")
+            );
+        }
+    }
+    let exe = std::env::current_exe().context("cannot find this program to run experiments")?;
+    let markdown_dir = out.parent().unwrap_or(Path::new("")).to_path_buf();
+    let mut rows = Vec::new();
+    let mut failed_checks = Vec::new();
+    for e in &table.experiment {
+        // A row that reads another row's run (`from`) runs nothing itself.
+        let owner = e
+            .from
+            .as_ref()
+            .and_then(|f| table.experiment.iter().find(|o| &o.dir_name() == f));
+        let dir = runs.join(owner.unwrap_or(e).dir_name());
+        let arguments = owner.unwrap_or(e).arguments(args.quick, &dir);
+        let command = format!("horde {}", arguments.join(" "));
+        let selected =
+            owner.is_none() && (args.only.is_empty() || args.only.contains(&e.dir_name()));
+        let timing = dir.join("reproduce.json");
+        if selected && !args.no_run {
+            if dir.exists() {
+                std::fs::remove_dir_all(&dir)
+                    .with_context(|| format!("cannot clear `{}`", dir.display()))?;
+            }
+            if let Some(parent) = dir.parent() {
+                std::fs::create_dir_all(parent)
+                    .with_context(|| format!("cannot create `{}`", parent.display()))?;
+            }
+            if !quiet {
+                eprintln!("== {}: {command}", e.name);
+            }
+            let started = std::time::Instant::now();
+            let mut child = std::process::Command::new(&exe);
+            child.args(&arguments);
+            if quiet {
+                child.arg("-q");
+            }
+            let status = child
+                .status()
+                .with_context(|| format!("cannot start `{command}`"))?;
+            let seconds = started.elapsed().as_secs_f64();
+            match status.code() {
+                Some(0) => {}
+                Some(1) => failed_checks.push(e.name.clone()),
+                _ => bail!("experiment `{}`: `{command}` failed ({status})", e.name),
+            }
+            std::fs::write(
+                &timing,
+                serde_json::to_string_pretty(&serde_json::json!({
+                    "command": command,
+                    "wall_seconds": seconds,
+                    "exit_code": status.code(),
+                }))?,
+            )?;
+        }
+        let summary_path = dir.join("summary.json");
+        let Ok(text) = std::fs::read_to_string(&summary_path) else {
+            bail!(
+                "experiment `{}`: no `{}`: run it (`horde reproduce --only {}`{})",
+                e.name,
+                summary_path.display(),
+                e.dir_name(),
+                if args.quick { " --quick" } else { "" }
+            );
+        };
+        let summary: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("`{}` is not JSON", summary_path.display()))?;
+        let timing: serde_json::Value = std::fs::read_to_string(&timing)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default();
+        let twin = fill(&e.name, &e.twin, &summary)?;
+        let plot = match &e.plot {
+            None => None,
+            Some(p) => {
+                let path = dir.join(p);
+                if !path.exists() {
+                    bail!(
+                        "experiment `{}`: its run wrote no `{}`",
+                        e.name,
+                        path.display()
+                    );
+                }
+                // The plot is copied beside the Markdown, so that the table and its pictures
+                // can be committed together (run directories are not).
+                let folder = format!("reproduction{suffix}");
+                let name = format!(
+                    "{}-{}",
+                    e.dir_name(),
+                    path.file_name()
+                        .map_or_else(|| "plot.png".into(), |f| f.to_string_lossy().into_owned(),)
+                );
+                let copy_dir = markdown_dir.join(&folder);
+                std::fs::create_dir_all(&copy_dir)
+                    .with_context(|| format!("cannot create `{}`", copy_dir.display()))?;
+                std::fs::copy(&path, copy_dir.join(&name))
+                    .with_context(|| format!("cannot copy `{}`", path.display()))?;
+                Some(PathBuf::from(folder).join(name))
+            }
+        };
+        rows.push(Row {
+            experiment: e.clone(),
+            twin,
+            plot,
+            command: timing["command"].as_str().unwrap_or(&command).to_owned(),
+            wall_seconds: timing["wall_seconds"].as_f64().unwrap_or(f64::NAN),
+        });
+    }
+    let md = markdown(&table, &rows, args.quick);
+    std::fs::write(&out, md).with_context(|| format!("cannot write `{}`", out.display()))?;
+    println!("wrote {} ({} experiments)", out.display(), rows.len());
+    if failed_checks.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "horde: these experiments ran but failed a check they declare: {}",
+            failed_checks.join(", ")
+        );
+        Ok(ExitCode::from(1))
+    }
 }

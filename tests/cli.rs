@@ -50,8 +50,14 @@ fn demo_run() -> &'static Path {
 }
 
 /// Each file of `scenarios/broken/`, the key its message must name, and what it must say.
-const BROKEN: [(&str, &str, &str); 6] = [
+const BROKEN: [(&str, &str, &str); 8] = [
     ("unknown-key.toml", "gama", "expected one of"),
+    (
+        "world-unknown-floor.toml",
+        "floor",
+        "allowed: carpet, lifted, wood",
+    ),
+    ("trace-max-on-td.toml", "trace_max", "`greedy_gq`"),
     ("gamma-out-of-range.toml", "gamma", "[0, 1]"),
     ("unknown-channel.toml", "Light7", "channels are"),
     ("negative-alpha.toml", "alpha", "> 0"),
@@ -572,16 +578,15 @@ fn nexting_ci_learns_on_the_simulated_critterbot() {
     );
 }
 
-/// CI's light-seeking run (SPEC §6 light seeking, thesis §6.3 and Fig. 6.8): a Greedy-GQ
-/// control demon learns off-policy from random behaviour on the simulated Critterbot, then its
-/// greedy policy drives eight episodes from the centre facing away from the lamp, and random
-/// behaviour drives the same eight. The thesis's policy reached the light in 8 of 8 runs; in the
-/// twin it does in some runs and not in others (README), so this checks the control test itself:
-/// every episode runs and is reported, the verdicts in `summary.json` are those of the recorded
-/// trajectories, and random behaviour stays away from the lamp (at most 3 of 8, the check the
-/// full scenario also makes). It prints the greedy policy's score.
+/// CI's light-seeking run (SPEC §6 light seeking, thesis §6.3 and Fig. 6.8): a Greedy-GQ(λ)
+/// control demon learns off-policy from 8000 steps of random behaviour on the simulated
+/// Critterbot, then its greedy policy drives eight episodes from the centre facing away from the
+/// lamp, and random behaviour drives the same eight. The thesis's policy reached the light and
+/// stayed in 8 of 8 runs: here at least 7 of 8 must (the issue's bar), random behaviour at most 3,
+/// and the greedy policy must collect clearly more light (twice the mean Light0). The verdicts in
+/// `summary.json` must also be those of the recorded trajectories.
 #[test]
-fn light_seeking_ci_runs_and_judges_its_control_test() {
+fn light_seeking_ci_reaches_the_lamp_and_random_behaviour_does_not() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("light-seeking-ci");
     let o = horde(&[
@@ -605,7 +610,16 @@ fn light_seeking_ci_runs_and_judges_its_control_test() {
          cumulant {} against {}",
         control["greedy_mean_cumulant"], control["behaviour_mean_cumulant"]
     );
+    assert!(greedy >= 7, "greedy policy {greedy} of 8: {control}");
     assert!(random <= 3, "{control}");
+    let (greedy_light, random_light) = (
+        control["greedy_mean_cumulant"].as_f64().unwrap(),
+        control["behaviour_mean_cumulant"].as_f64().unwrap(),
+    );
+    assert!(
+        greedy_light >= 2.0 * random_light,
+        "mean Light0/1023 {greedy_light} under the greedy policy, {random_light} at random"
+    );
     assert_eq!(control["runs"].as_array().unwrap().len(), 16);
     assert_eq!(summary["diverged"], 0);
     // The same verdict from the recorded trajectories: the last quarter of each episode within
@@ -766,4 +780,95 @@ fn realtime_paces_the_ticks_to_the_control_period() {
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["ticks"], 5);
     assert!(summary["overruns"].as_u64().unwrap() <= 5);
+}
+
+/// `horde reproduce` runs a row's command, fills the row from that run's `summary.json`, copies
+/// its plot beside the Markdown, and refuses a row whose value the run did not write.
+#[test]
+fn reproduce_fills_rows_from_the_runs_it_made() {
+    let tmp = tempfile::tempdir().unwrap();
+    let table = tmp.path().join("table.toml");
+    let runs = tmp.path().join("runs");
+    let md = tmp.path().join("R.md");
+    std::fs::write(
+        &table,
+        r#"
+preamble = "A test table."
+[[experiment]]
+name = "Replay demo"
+section = "none"
+thesis = "none"
+run = ["run", "scenarios/replay-demo.toml"]
+twin = "{demons:int} demons, median NMSE {checkpoints[-1].median_nmse:4}"
+plot = "nmse.png"
+
+[[experiment]]
+name = "Replay demo again"
+section = "none"
+thesis = "none"
+from = "replay-demo"
+twin = "{ticks:int} ticks"
+"#,
+    )
+    .unwrap();
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "reproduce",
+            "--table",
+            table.to_str().unwrap(),
+            "--runs",
+            runs.to_str().unwrap(),
+            "--out",
+            md.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        a.into_iter().map(str::to_owned).collect::<Vec<_>>()
+    };
+    let run = |extra: &[&str]| {
+        let a = args(extra);
+        horde(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let o = run(&["-q"]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(runs.join("replay-demo/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(&md).unwrap();
+    let median = summary["checkpoints"].as_array().unwrap().last().unwrap()["median_nmse"]
+        .as_f64()
+        .unwrap();
+    let demons = summary["demons"].as_u64().unwrap();
+    let ticks = summary["ticks"].as_u64().unwrap();
+    assert!(text.contains("A test table."), "{text}");
+    // Four significant digits.
+    let decimals = (3 - median.abs().log10().floor() as i32).max(0) as usize;
+    let shown = format!("{median:.decimals$}");
+    assert!(
+        text.contains(&format!("{demons} demons, median NMSE {shown}")),
+        "{text}"
+    );
+    assert!(text.contains(&format!("| {ticks} ticks |")), "{text}");
+    assert!(
+        text.contains("horde run scenarios/replay-demo.toml --out"),
+        "{text}"
+    );
+    assert!(
+        tmp.path()
+            .join("reproduction/replay-demo-nmse.png")
+            .is_file(),
+        "the plot is copied beside the Markdown"
+    );
+
+    // A row asking for a value the run did not write stops the table, naming it.
+    let bad = std::fs::read_to_string(&table)
+        .unwrap()
+        .replace("{ticks:int} ticks", "{no_such.value}");
+    std::fs::write(&table, bad).unwrap();
+    let o = run(&["--no-run"]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("no_such.value"), "{}", stderr(&o));
+    let o = run(&["--only", "nope"]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("replay-demo"), "{}", stderr(&o));
 }

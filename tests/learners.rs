@@ -205,6 +205,60 @@ fn greedy_gq_hand_trajectory() {
     assert_eq!(ggq.greedy_action(&actions), 0);
 }
 
+/// Bounded traces (`trace_max`, RLPark's bounded accumulating traces): with a greedy target and
+/// a uniform behaviour over 27 actions, ρ = 27 on each greedy action and a plain trace grows by
+/// ρ·γ·λ = 21.87 a step; the bounded one stays within [−1, 1], and both agree while the trace
+/// is below the bound.
+#[test]
+fn gq_bounded_trace_stays_within_its_bound() {
+    let bounded = LearnerParams {
+        trace_max: Some(1.0),
+        ..LearnerParams::new(StepSize::Constant(0.01), 0.9)
+    }
+    .check()
+    .unwrap();
+    let mut plain = Gq::new(2, &params(0.01, 0.0, 0.9));
+    let mut clipped = Gq::new(2, &bounded);
+    fn step<'a>(rho_t: f64, x_t: &'a SparseVec, x_bar: &'a SparseVec) -> Transition<'a> {
+        Transition {
+            x_t,
+            x_tp1: x_bar,
+            rho_t,
+            z_tp1: 1.0,
+            gamma_t: 0.9,
+            gamma_tp1: 0.9,
+        }
+    }
+    let (a, b) = (v(&[1.0, 0.0]), v(&[0.0, 1.0]));
+    // The first step: both traces are x_a.
+    plain.update(&step(27.0, &a, &b));
+    clipped.update(&step(27.0, &a, &b));
+    assert_close(plain.trace().unwrap(), clipped.trace().unwrap());
+    for _ in 0..3 {
+        plain.update(&step(27.0, &b, &a));
+        clipped.update(&step(27.0, &b, &a));
+    }
+    let e_plain = plain.trace().unwrap();
+    assert!(e_plain[0] > 21.87f64.powi(3) * 0.99, "{e_plain:?}");
+    assert!(
+        clipped.trace().unwrap().iter().all(|e| e.abs() <= 1.0),
+        "{:?}",
+        clipped.trace()
+    );
+    assert_eq!(clipped.trace().unwrap(), &[1.0, 1.0]);
+    // ρ = 0 still cuts the bounded trace.
+    clipped.update(&step(0.0, &a, &b));
+    assert_eq!(clipped.trace().unwrap(), &[1.0, 0.0]);
+    assert!(
+        LearnerParams {
+            trace_max: Some(0.0),
+            ..LearnerParams::new(StepSize::Constant(0.01), 0.9)
+        }
+        .check()
+        .is_err()
+    );
+}
+
 #[test]
 fn true_online_td_hand_trajectory() {
     // T1: V = V' = 0, δ = 1; e = (1,0); w = (0.5,0); V_old = 0.

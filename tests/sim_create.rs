@@ -541,6 +541,7 @@ fn a_scenario_builds_the_create_and_its_events_load_and_unload_it() {
         control_period: 0.03,
         actions: horde_twin::robot::create_actions(),
         camera: None,
+        pen: None,
     };
     let mut robot = build_robot(&spec, 3).unwrap();
     assert_eq!(robot.legend().robot(), "create");
@@ -578,6 +579,7 @@ fn a_scenario_builds_the_create_and_its_events_load_and_unload_it() {
         control_period: 0.02,
         actions: horde_twin::robot::create_actions(),
         camera: None,
+        pen: None,
     };
     let err = build_robot(&spec, 3).err().unwrap();
     assert!(err.to_string().contains("15 ms"), "{err}");

@@ -178,6 +178,7 @@ impl Horde {
             let fast_ok = self.use_fast
                 && !referenced[k]
                 && FastHorde::supports(&s.question, s.kind)
+                && s.params.trace_max.is_none()
                 && s.ude.is_none()
                 && (s.rupee.is_none() || s.kind == LearnerKind::Gtd);
             if fast_ok {

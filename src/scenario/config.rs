@@ -363,6 +363,7 @@ struct LearnerLayer<'r> {
     lstd_epsilon: Option<&'r Spanned<f64>>,
     rupee: Option<bool>,
     ude: Option<bool>,
+    trace_max: Option<&'r Spanned<f64>>,
 }
 
 macro_rules! layer {
@@ -376,6 +377,7 @@ macro_rules! layer {
             lstd_epsilon: $r.lstd_epsilon.as_ref(),
             rupee: $r.rupee,
             ude: $r.ude,
+            trace_max: $r.trace_max.as_ref(),
         }
     };
 }
@@ -435,7 +437,10 @@ impl<'a> Validator<'a> {
         };
 
         let robot = self.robot(&raw.robot, raw.control_period.as_ref(), seed)?;
-        let (robot_spec, legend, actions, control_period) = robot;
+        let (mut robot_spec, legend, actions, control_period) = robot;
+        if let Some(world) = &raw.world {
+            self.world(world, &mut robot_spec)?;
+        }
         let replay = match &robot_spec {
             RobotSpec::Replay(r) => Some(Arc::clone(r)),
             RobotSpec::Simulated { .. } | RobotSpec::Serial(_) => None,
@@ -778,6 +783,111 @@ impl<'a> Validator<'a> {
 
     // ---------------------------------------------------------------- robot
 
+    /// `[world]`: the pen a simulated robot runs in, and this scenario's changes to it.
+    fn world(&self, raw: &Spanned<RawWorld>, robot: &mut RobotSpec) -> Result2<()> {
+        let w = raw.get_ref();
+        let RobotSpec::Simulated { pen, .. } = robot else {
+            return Err(self.err(
+                raw.span(),
+                "`[world]` applies only to a simulated robot (`kind = \"critterbot\"` or \
+                 `\"create\"`): a log or a real robot brings its own world",
+            ));
+        };
+        let mut data = match &w.pen {
+            None => crate::sim::Pen::rlai().data().clone(),
+            Some(file) => {
+                let path = self.base_dir.join(file.get_ref());
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    self.err(
+                        file.span(),
+                        format!("cannot read the pen file `{}`: {e}", path.display()),
+                    )
+                })?;
+                crate::sim::PenData::parse(&text, &path.display().to_string())
+                    .map_err(|e| self.err(file.span(), format!("a bad pen file: {e}")))?
+            }
+        };
+        if let Some(floor) = &w.floor {
+            if !data.surface.contains_key(floor.get_ref()) {
+                let known: Vec<&str> = data.surface.keys().map(String::as_str).collect();
+                return Err(self.err(
+                    floor.span(),
+                    format!(
+                        "`floor` = \"{}\" is not a surface of the pen: allowed: {}",
+                        floor.get_ref(),
+                        known.join(", ")
+                    ),
+                ));
+            }
+            data.floor.surface = floor.get_ref().clone();
+            data.floor.region.clear();
+        }
+        if let Some(light) = &w.room_light {
+            let v = *light.get_ref();
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(self.err(
+                    light.span(),
+                    format!("`room_light` = {v} is not allowed: Light counts, ≥ 0"),
+                ));
+            }
+            data.room.light = v;
+        }
+        for raw_lamp in &w.lamp {
+            let l = raw_lamp.get_ref();
+            let names: Vec<String> = data.lamp.iter().map(|d| d.name.clone()).collect();
+            let Some(lamp) = data.lamp.iter_mut().find(|d| &d.name == l.name.get_ref()) else {
+                return Err(self.err(
+                    l.name.span(),
+                    format!(
+                        "`name` = \"{}\" names no lamp of the pen: its lamps are {}",
+                        l.name.get_ref(),
+                        if names.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            names.join(", ")
+                        }
+                    ),
+                ));
+            };
+            if let Some(i) = &l.intensity {
+                let v = *i.get_ref();
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(self.err(
+                        i.span(),
+                        format!(
+                            "`intensity` = {v} is not allowed: Light counts head-on at 1 m, ≥ 0"
+                        ),
+                    ));
+                }
+                lamp.intensity = v;
+            }
+            if let Some(p) = &l.position {
+                let [x, y] = *p.get_ref();
+                let size = data.size;
+                if !(x > 0.0 && x < size[0] && y > 0.0 && y < size[1]) {
+                    return Err(self.err(
+                        p.span(),
+                        format!(
+                            "`position` = [{x}, {y}] is outside the pen: allowed 0 < x < {}, \
+                             0 < y < {} (m)",
+                            size[0], size[1]
+                        ),
+                    ));
+                }
+                lamp.position[0] = x;
+                lamp.position[1] = y;
+            }
+            if let Some(on) = l.on {
+                lamp.on = on;
+            }
+        }
+        let checked = data
+            .check()
+            .map_err(|e| self.err(raw.span(), format!("the pen this `[world]` makes: {e}")))?;
+        *pen = Some(Arc::new(checked));
+        Ok(())
+    }
+
     fn robot(
         &self,
         raw: &Spanned<RawRobot>,
@@ -957,6 +1067,7 @@ impl<'a> Validator<'a> {
                         control_period: period,
                         actions: actions.clone(),
                         camera,
+                        pen: None,
                     },
                     legend,
                     actions,
@@ -1896,6 +2007,22 @@ impl<'a> Validator<'a> {
                 ));
             }
             params.lstd_epsilon = v;
+        }
+        if let Some(m) = item.trace_max.or(defaults.trace_max) {
+            let v = *m.get_ref();
+            if !matches!(kind, LearnerKind::Gq | LearnerKind::GreedyGq) {
+                return Err(self.err(
+                    m.span(),
+                    "`trace_max` applies to `gq` and `greedy_gq` (bounded traces)",
+                ));
+            }
+            if !(v.is_finite() && v > 0.0) {
+                return Err(self.err(
+                    m.span(),
+                    format!("`trace_max` = {v} is not allowed: it must be finite and > 0"),
+                ));
+            }
+            params.trace_max = Some(v);
         }
         Ok(ResolvedLearner {
             kind,

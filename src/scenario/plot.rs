@@ -176,13 +176,35 @@ pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
                 .draw_series(LineSeries::new(frame, BLACK))
                 .map_err(draw_error)?;
             for c in &panel.curves {
-                let clipped = c.points.iter().map(|&(x, y)| (x, y.clamp(y_min, y_max)));
+                // Points that land on the pixel of the one before are dropped: plotters draws a
+                // wide line's zero-length segment as a spike across the chart (a robot standing
+                // still at a wall repeats its position).
+                let mut last_pixel = None;
+                let clipped: Vec<(f64, f64)> = c
+                    .points
+                    .iter()
+                    .map(|&(x, y)| (x, y.clamp(y_min, y_max)))
+                    .filter(|p| {
+                        let pixel = chart.backend_coord(p);
+                        let fresh = last_pixel != Some(pixel);
+                        last_pixel = Some(pixel);
+                        fresh
+                    })
+                    .collect();
                 chart
                     .draw_series(LineSeries::new(clipped, c.color.stroke_width(c.width)))
                     .map_err(draw_error)?;
             }
             // The legend, top right, one line per labelled curve.
             let (right, top) = chart.backend_coord(&(x_max, y_max));
+            // Wide enough for the longest label (8 px per character of FONT_8X13).
+            let longest = panel
+                .curves
+                .iter()
+                .map(|c| c.label.chars().count())
+                .max()
+                .unwrap_or(0) as i32;
+            let legend_x = (right - 40 - 8 * longest).max(100);
             for (i, c) in panel
                 .curves
                 .iter()
@@ -190,7 +212,7 @@ pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
                 .enumerate()
             {
                 let y = top + 14 + 16 * i as i32;
-                let x = right - 240;
+                let x = legend_x;
                 root.draw(&PathElement::new(
                     vec![(x, y), (x + 24, y)],
                     c.color.stroke_width(c.width.max(2)),

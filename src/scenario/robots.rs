@@ -139,6 +139,8 @@ pub enum RobotSpec {
         actions: ActionSet,
         /// The front camera's pixels as extra channels (`[robot.camera]`).
         camera: Option<CameraSpec>,
+        /// The pen (`[world]`); `None` is the bundled one, `assets/pen.toml`.
+        pen: Option<Arc<crate::sim::Pen>>,
     },
     /// A log, replayed row by row.
     Replay(Arc<Replay>),
@@ -235,12 +237,18 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
             control_period,
             actions,
             camera,
+            pen,
         } => {
             let config = crate::sim::SimConfig {
                 control_period: *control_period,
                 ..crate::sim::SimConfig::with_seed(seed)
             };
-            let robot = crate::sim::SimCritterbot::in_rlai_pen(config)
+            let pen = pen
+                .as_deref()
+                .cloned()
+                .unwrap_or_else(crate::sim::Pen::rlai);
+            let model = crate::sim::CritterbotModel::critterbot();
+            let robot = crate::sim::SimCritterbot::new(pen, model, config)
                 .map_err(|e| RobotError::Device {
                     robot: "critterbot".into(),
                     message: e.to_string(),
@@ -252,14 +260,20 @@ pub fn build_robot(spec: &RobotSpec, seed: u64) -> Result<Box<dyn ScenarioRobot>
             kind: SimulatedKind::Create,
             control_period,
             camera,
+            pen,
             ..
         } => {
             let config = crate::sim::SimConfig {
                 control_period: *control_period,
                 ..crate::sim::SimConfig::create(seed)
             };
+            let pen = pen
+                .as_deref()
+                .cloned()
+                .unwrap_or_else(crate::sim::Pen::rlai);
+            let model = crate::sim::CreateModel::create();
             let robot =
-                crate::sim::SimCreate::in_rlai_pen(config).map_err(|e| RobotError::Device {
+                crate::sim::SimCreate::new(pen, model, config).map_err(|e| RobotError::Device {
                     robot: "create".into(),
                     message: e.to_string(),
                 })?;

@@ -573,6 +573,7 @@ alpha_h = 0.01
             control_period: 0.1,
             actions: s.actions.clone(),
             camera: None,
+            pen: None,
         };
         s
     }

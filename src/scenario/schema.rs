@@ -40,6 +40,7 @@ pub(crate) struct RawScenario {
     pub render: Option<Spanned<RawRender>>,
     pub training: Option<Spanned<RawTraining>>,
     pub control_test: Option<Spanned<RawControlTest>>,
+    pub world: Option<Spanned<RawWorld>>,
 }
 
 /// `[training]`: how the demons learn from the run's stream.
@@ -254,6 +255,8 @@ pub(crate) struct RawLearner {
     pub lstd_epsilon: Option<Spanned<f64>>,
     pub rupee: Option<bool>,
     pub ude: Option<bool>,
+    /// GQ(λ), Greedy-GQ(λ): clip each trace component to `[−m, m]` (bounded traces).
+    pub trace_max: Option<Spanned<f64>>,
 }
 
 /// One `[[demons]]` entry.
@@ -274,6 +277,8 @@ pub(crate) struct RawDemon {
     pub lstd_epsilon: Option<Spanned<f64>>,
     pub rupee: Option<bool>,
     pub ude: Option<bool>,
+    /// GQ(λ), Greedy-GQ(λ): clip each trace component to `[−m, m]` (bounded traces).
+    pub trace_max: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -344,6 +349,8 @@ pub(crate) struct RawGenerator {
     pub lstd_epsilon: Option<Spanned<f64>>,
     pub rupee: Option<bool>,
     pub ude: Option<bool>,
+    /// GQ(λ), Greedy-GQ(λ): clip each trace component to `[−m, m]` (bounded traces).
+    pub trace_max: Option<Spanned<f64>>,
 }
 
 /// `[record]`.
@@ -420,4 +427,33 @@ pub(crate) struct RawRender {
     pub trail_demon: Option<Spanned<String>>,
     /// Draw these demons' predictions as bars.
     pub bars: Option<Vec<Spanned<String>>>,
+}
+
+/// `[world]`: the simulated pen, and changes to it for this scenario.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawWorld {
+    /// A pen file (the format of the bundled `assets/pen.toml`), relative to the scenario.
+    pub pen: Option<Spanned<String>>,
+    /// The surface of the whole floor at the start (a surface the pen defines).
+    pub floor: Option<Spanned<String>>,
+    /// The ambient light every light sensor adds, Light counts.
+    pub room_light: Option<Spanned<f64>>,
+    /// Changes to the pen's lamps, by name.
+    #[serde(default)]
+    pub lamp: Vec<Spanned<RawLamp>>,
+}
+
+/// One `[[world.lamp]]` entry: the named lamp with these values replaced.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLamp {
+    /// The lamp's name in the pen (the bundled pen has one, `lamp`).
+    pub name: Spanned<String>,
+    /// Light counts a sensor facing it head-on reads at 1 m.
+    pub intensity: Option<Spanned<f64>>,
+    /// Where it stands, m: x, y (the height is kept).
+    pub position: Option<Spanned<[f64; 2]>>,
+    /// Whether it is lit at the start.
+    pub on: Option<bool>,
 }

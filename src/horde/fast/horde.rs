@@ -175,6 +175,12 @@ impl FastHorde {
             name: name.clone(),
             message: message.to_owned(),
         };
+        if params.trace_max.is_some() {
+            return Err(invalid(
+                "the fast path keeps plain accumulating traces: a bounded trace (`trace_max`) \
+                 is learned on the reference path",
+            ));
+        }
         if !Self::supports(&question, kind) || (rupee.is_some() && kind != LearnerKind::Gtd) {
             return Err(invalid(
                 "the fast path learns on-policy TD(λ), GTD(λ) on behaviour, constant or Gibbs \

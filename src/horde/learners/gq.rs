@@ -8,6 +8,9 @@
 //! w ← w + α (δ e − γ' (1 − λ) (eᵀh) x̄')
 //! h ← h + α_h (δ e − (hᵀx_a) x_a)
 //! ```
+//! With `trace_max = m` every component of `e` is clipped to `[−m, m]` after its update (RLPark's
+//! bounded traces).
+//!
 //! Greedy-GQ(λ) is GQ(λ) whose target policy is greedy in its own `q̂ = wᵀx(s, ·)`, ties broken
 //! uniformly; `rho_t` and `x̄'` are computed from the current weights before the update.
 
@@ -20,6 +23,7 @@ pub struct Gq {
     alpha: StepSize,
     alpha_h: StepSize,
     lambda: f64,
+    trace_max: Option<f64>,
     w: Vec<f64>,
     h: Vec<f64>,
     e: Vec<f64>,
@@ -32,6 +36,7 @@ impl Gq {
             alpha: params.alpha(),
             alpha_h: params.alpha_h(),
             lambda: params.lambda(),
+            trace_max: params.trace_max(),
             w: vec![0.0; n],
             h: vec![0.0; n],
             e: vec![0.0; n],
@@ -54,6 +59,11 @@ impl Learner for Gq {
         let delta = tr.z_tp1 + tr.gamma_tp1 * x_bar_tp1.dot(&self.w) - x_a.dot(&self.w);
         scale(&mut self.e, tr.rho_t * tr.gamma_t * self.lambda);
         x_a.add_scaled_to(1.0, &mut self.e);
+        if let Some(m) = self.trace_max {
+            for e_i in &mut self.e {
+                *e_i = e_i.clamp(-m, m);
+            }
+        }
         let e_dot_h = dot(&self.e, &self.h);
         let h_dot_x = x_a.dot(&self.h);
         axpy(&mut self.w, alpha * delta, &self.e);

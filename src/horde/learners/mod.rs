@@ -137,6 +137,12 @@ pub struct LearnerParams {
     /// LSTD(λ): the initial `A = ε I` (so `A⁻¹ = I/ε`).
     #[serde(default = "default_lstd_epsilon")]
     pub lstd_epsilon: f64,
+    /// GQ(λ) and Greedy-GQ(λ): each component of the trace is clipped to `[−m, m]` after every
+    /// update (RLPark's bounded accumulating traces, `AMaxTraces`); `None` keeps plain
+    /// accumulating traces. With a greedy target and a uniform behaviour over k actions, `ρ` is
+    /// 0 or k and an unbounded trace grows by `ρ·γ·λ` on each greedy action.
+    #[serde(default)]
+    pub trace_max: Option<f64>,
 }
 
 fn default_lstd_epsilon() -> f64 {
@@ -151,6 +157,7 @@ impl LearnerParams {
             alpha_h: StepSize::Constant(0.0),
             lambda,
             lstd_epsilon: default_lstd_epsilon(),
+            trace_max: None,
         }
     }
 
@@ -179,6 +186,15 @@ impl LearnerParams {
                 allowed: "it must be finite and > 0",
             });
         }
+        if let Some(m) = self.trace_max
+            && !(m.is_finite() && m > 0.0)
+        {
+            return Err(HordeError::InvalidParameter {
+                name: "trace_max",
+                value: m,
+                allowed: "it must be finite and > 0",
+            });
+        }
         Ok(CheckedParams(*self))
     }
 }
@@ -199,6 +215,9 @@ impl CheckedParams {
     }
     pub fn lstd_epsilon(&self) -> f64 {
         self.0.lstd_epsilon
+    }
+    pub fn trace_max(&self) -> Option<f64> {
+        self.0.trace_max
     }
     pub fn params(&self) -> &LearnerParams {
         &self.0
