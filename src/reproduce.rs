@@ -308,7 +308,9 @@ fn lookup<'a>(mut v: &'a Value, path: &[Step]) -> Option<&'a Value> {
             Step::Select(k, want) => v.as_array()?.iter().find(|e| {
                 e.get(k).is_some_and(|x| match x {
                     Value::String(s) => s == want,
-                    other => other.to_string() == *want,
+                    Value::Number(n) => want.parse::<f64>().ok() == n.as_f64(),
+                    Value::Bool(b) => want.parse::<bool>().ok() == Some(*b),
+                    _ => false,
                 })
             })?,
         };
