@@ -38,6 +38,9 @@ pub enum Workload {
     NextingTd,
     /// Off-policy GTD(λ) demons on 300 Gibbs policies, with RUPEE_vec.
     GibbsGtdRupee,
+    /// Thesis §8.4.1's "off-policy many": GTD(λ) demons on 5 constant-action target policies ×
+    /// 49 sensors × γ ∈ {0, 0.5, 0.8} (735), the γ = 0.8 ones monitored by RUPEE_vec.
+    ConstantGtd,
 }
 
 /// Which implementation to measure.
@@ -180,6 +183,46 @@ pub fn gibbs_questions(
     out
 }
 
+/// The first `demons` of thesis §8.4.1's questions (and whether each is monitored by RUPEE):
+/// constant-action policy × sensor × γ ∈ {0, 0.5, 0.8}, over the first 5 actions and the 49
+/// sensors of the preset's 53 without the stall flag and the previous wheel commands, repeated
+/// (with the next 5 actions' policies) beyond 735.
+pub fn off_policy_many_questions(demons: usize) -> Vec<(String, Question, bool)> {
+    let sensors: Vec<usize> = features::CRITTERBOT_CHANNELS
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !(c.starts_with("LastMotorRequest") || **c == "OverheatingFlag"))
+        .map(|(k, _)| k)
+        .collect();
+    let mut out = Vec::with_capacity(demons);
+    'all: for round in 0.. {
+        for a in 0..5 {
+            let action = (a + 5 * round) % ACTIONS;
+            for &c in &sensors {
+                for gamma in [0.0, 0.5, 0.8] {
+                    if out.len() == demons {
+                        break 'all;
+                    }
+                    out.push((
+                        format!(
+                            "a{action}:{}@{gamma} #{}",
+                            features::CRITTERBOT_CHANNELS[c],
+                            out.len()
+                        ),
+                        Question {
+                            cumulant: Cumulant::Channel(c),
+                            termination: Termination::constant(gamma).expect("valid γ"),
+                            policy: TargetPolicy::Constant(action),
+                        },
+                        gamma == 0.8,
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The thesis's nexting learner parameters: λ = 0.9, α = 0.1/‖x‖₁.
 pub fn nexting_params() -> LearnerParams {
     LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9)
@@ -202,7 +245,48 @@ impl BenchHorde {
         match workload {
             Workload::NextingTd => Self::nexting(implementation, demons, n),
             Workload::GibbsGtdRupee => Self::gibbs(implementation, demons, n),
+            Workload::ConstantGtd => Self::off_policy_many(implementation, demons, n),
         }
+    }
+
+    /// `demons` off-policy GTD(λ) demons of thesis §8.4.1 (`scenarios/off-policy-many.toml`):
+    /// λ = 0.9, α = (1 − λ)·0.1/‖x‖₁, α_h = 0.01 α; the γ = 0.8 ones with RUPEE_vec (α_ĥ = 5α,
+    /// β₀ = (1 − λ)α₀/30).
+    pub fn off_policy_many(
+        implementation: Implementation,
+        demons: usize,
+        n: usize,
+    ) -> Result<Self, HordeError> {
+        let lambda = 0.9;
+        let alpha_0 = (1.0 - lambda) * 0.1;
+        let alpha = StepSize::PerActiveFeature(alpha_0);
+        let params = LearnerParams::new(alpha, lambda)
+            .with_alpha_h(StepSize::PerActiveFeature(0.01 * alpha_0));
+        let (alpha_hat, beta_0) = (alpha.scaled(5.0), (1.0 - lambda) * alpha_0 / 30.0);
+        let questions = off_policy_many_questions(demons);
+        Ok(match implementation {
+            Implementation::Reference => {
+                let mut set = DemonSet::new(n, ACTIONS);
+                for (name, q, rupee) in questions {
+                    let id = set.add(name, q, LearnerKind::Gtd, &params)?;
+                    if rupee {
+                        set.monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?;
+                    }
+                }
+                BenchHorde::Reference(set)
+            }
+            Implementation::Fast => {
+                let mut set = FastHorde::new(n, ACTIONS);
+                for (name, q, rupee) in questions {
+                    if rupee {
+                        set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
+                    } else {
+                        set.add(name, q, LearnerKind::Gtd, &params)?;
+                    }
+                }
+                BenchHorde::Fast(Box::new(set))
+            }
+        })
     }
 
     /// `demons` off-policy GTD(λ) demons with RUPEE_vec on 300 Gibbs policies.

@@ -145,6 +145,10 @@ pub struct BenchArgs {
     /// (0 to skip).
     #[arg(long, value_delimiter = ',', default_values_t = [2500, 30000])]
     pub gtd_demons: Vec<usize>,
+    /// Numbers of thesis §8.4.1 "off-policy many" GTD(λ) demons (5 constant-action policies ×
+    /// 49 sensors × 3 γ = 735) to measure, comma-separated (0 to skip).
+    #[arg(long, value_delimiter = ',', default_values_t = [735])]
+    pub off_policy_many: Vec<usize>,
     /// Skip the reference above this many demons (it needs 100 kB per TD(λ) demon, 240 kB per
     /// GTD(λ) + RUPEE demon).
     #[arg(long, default_value_t = 90000)]

@@ -463,6 +463,12 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
             &args.gtd_demons,
             "GTD(λ) + RUPEE_vec, 300 Gibbs target policies, γ ∈ {0, 0.5, 0.8, 0.95}, μ = 1/7",
         ),
+        (
+            "opm",
+            &args.off_policy_many,
+            "off-policy many (thesis §8.4.1; 2.2 ms for 749 demons): GTD(λ), 5 constant-action \
+             policies × 49 sensors × γ ∈ {0, 0.5, 0.8}, RUPEE_vec on γ = 0.8, μ = 1/7",
+        ),
     ];
     for (workload, sizes, title) in sections {
         // `--gtd-demons 0` (or an empty list) skips a section.
@@ -543,6 +549,7 @@ fn bench_worker(which: &str, args: &BenchArgs) -> Result<ExitCode> {
     let workload = match workload {
         "td" => Workload::NextingTd,
         "gtd" => Workload::GibbsGtdRupee,
+        "opm" => Workload::ConstantGtd,
         other => anyhow::bail!("unknown workload `{other}`"),
     };
     let implementation = match implementation {

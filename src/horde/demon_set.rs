@@ -185,6 +185,38 @@ impl DemonSet {
         self.episode_start = true;
     }
 
+    /// Learning skips to the state with features `x`, which need not follow the last step's
+    /// `x_tp1`: a gap in the stream from which nothing is learned (thesis §8.4.1: no learning
+    /// during test excursions and recovery). The next [`step`](Self::step), from `x`, starts
+    /// a new episode ([`start_episode`](Self::start_episode)); every learning demon's
+    /// prediction becomes its prediction at `x` (for a state-action demon, the expectation of
+    /// `q̂(x, ·)` under its target policy); no weight changes.
+    pub fn restart_at(&mut self, x: &SparseVec) {
+        self.episode_start = true;
+        let x_actions = self.layout.all_actions(x);
+        let predictions: Vec<Option<f64>> = self.map_demons(|_, d| {
+            if !d.is_learning() {
+                return None;
+            }
+            Some(if d.kind.uses_state_action_features() {
+                let pi = self
+                    .target_probabilities(&d.question.policy, x, &x_actions)
+                    .expect("state-action demons have a target policy");
+                pi.iter()
+                    .zip(&x_actions)
+                    .map(|(p, x)| p * d.learner.predict(x))
+                    .sum()
+            } else {
+                d.learner.predict(x)
+            })
+        });
+        for (d, p) in self.demons.iter_mut().zip(predictions) {
+            if let Some(p) = p {
+                d.prediction = p;
+            }
+        }
+    }
+
     /// Updates demons one by one instead of in parallel (same results, bit for bit).
     pub fn set_parallel(&mut self, parallel: bool) {
         self.parallel = parallel;

@@ -44,6 +44,8 @@ pub struct Horde {
     use_fast: bool,
     parallel: bool,
     started: bool,
+    /// The stream will have gaps ([`restart_at`](Self::restart_at)).
+    gaps: bool,
 }
 
 impl Horde {
@@ -62,7 +64,16 @@ impl Horde {
             use_fast: true,
             parallel: true,
             started: false,
+            gaps: false,
         }
+    }
+
+    /// Prepares for a stream with gaps ([`restart_at`](Self::restart_at)), before the first
+    /// step: of the demons the fast path supports, only GTD(λ) ones are placed there (its
+    /// TD(λ) and GQ(λ) groups cannot restart their traces); the others learn on the reference
+    /// path.
+    pub fn set_gaps(&mut self, gaps: bool) {
+        self.gaps = gaps;
     }
 
     /// Learns every demon with the reference learners (for checking and benchmarking).
@@ -179,7 +190,8 @@ impl Horde {
                 && !referenced[k]
                 && FastHorde::supports(&s.question, s.kind)
                 && s.ude.is_none()
-                && (s.rupee.is_none() || s.kind == LearnerKind::Gtd);
+                && (s.rupee.is_none() || s.kind == LearnerKind::Gtd)
+                && (!self.gaps || s.kind == LearnerKind::Gtd);
             if fast_ok {
                 let id = match s.rupee {
                     Some((alpha_hat, beta_0)) => self.fast.add_with_rupee(
@@ -261,6 +273,31 @@ impl Horde {
             });
         }
         self.reference.start_episode();
+        Ok(())
+    }
+
+    /// Learning skips to the state `x_t` with readings `obs_t`, which need not follow the last
+    /// step's `x_tp1`: a gap in the stream from which nothing is learned (thesis §8.4.1, whose
+    /// Algorithm 1 learns nothing during test excursions and recovery). A runner calls it on
+    /// every state of the gap and then steps on from the last: every trace restarts there (a
+    /// new episode), the predictions are those of the current weights at `x_t`, and no weight
+    /// or RUPEE estimate changes. Needs [`set_gaps(true)`](Self::set_gaps) before the first
+    /// step when TD(λ) or GQ(λ) demons could go to the fast path.
+    pub fn restart_at(&mut self, x_t: &SparseVec, obs_t: &[f64]) -> Result<(), HordeError> {
+        if x_t.len() != self.layout.n_state {
+            return Err(HordeError::DimensionMismatch(format!(
+                "a feature vector of length {}, the Horde expects {}",
+                x_t.len(),
+                self.layout.n_state
+            )));
+        }
+        self.ensure_placed()?;
+        if !self.fast.is_empty() {
+            self.fast.restart_at(x_t, obs_t)?;
+        }
+        if !self.reference.is_empty() {
+            self.reference.restart_at(x_t);
+        }
         Ok(())
     }
 

@@ -55,6 +55,11 @@ pub enum BehaviourSpec {
         demon: usize,
         epsilon: f64,
     },
+    /// A random behaviour with persistence interrupted by on-policy test excursions and a
+    /// recovery, learned from only while it is random (thesis §8.4.1, Algorithm 1; see
+    /// [`super::excursions`]). This policy picks the random actions; the runner's
+    /// [`Excursions`](super::Excursions) picks the test and recovery actions.
+    Excursions(super::excursions::ExcursionSpec),
 }
 
 /// A behaviour while it runs.
@@ -100,20 +105,9 @@ impl<'a> Behaviour<'a> {
             BehaviourSpec::Random {
                 actions,
                 persistence,
-            } => {
-                let k = actions.len() as f64;
-                let fresh = (1.0 - persistence) / k;
-                let repeat = self
-                    .previous
-                    .filter(|p| actions.contains(p))
-                    .filter(|_| rng.random::<f64>() < *persistence);
-                let a = repeat.unwrap_or_else(|| actions[rng.random_range(0..actions.len())]);
-                let mu = match self.previous.filter(|p| actions.contains(p)) {
-                    Some(p) if p == a => persistence + fresh,
-                    Some(_) => fresh,
-                    None => 1.0 / k,
-                };
-                (a, mu)
+            } => random_with_persistence(actions, *persistence, self.previous, rng),
+            BehaviourSpec::Excursions(e) => {
+                random_with_persistence(&e.actions, e.persistence, self.previous, rng)
             }
             BehaviourSpec::Scripted { phases, repeat } => {
                 let total: u64 = phases.iter().map(|p| p.1).sum();
@@ -149,6 +143,29 @@ impl<'a> Behaviour<'a> {
         self.previous = Some(chosen.0);
         chosen
     }
+}
+
+/// A uniformly random one of `actions`, except that with probability `persistence` the
+/// `previous` action is repeated (when it is one of them), and the probability of the action
+/// picked.
+fn random_with_persistence(
+    actions: &[usize],
+    persistence: f64,
+    previous: Option<usize>,
+    rng: &mut ChaCha8Rng,
+) -> (usize, f64) {
+    let k = actions.len() as f64;
+    let fresh = (1.0 - persistence) / k;
+    let repeat = previous
+        .filter(|p| actions.contains(p))
+        .filter(|_| rng.random::<f64>() < persistence);
+    let a = repeat.unwrap_or_else(|| actions[rng.random_range(0..actions.len())]);
+    let mu = match previous.filter(|p| actions.contains(p)) {
+        Some(p) if p == a => persistence + fresh,
+        Some(_) => fresh,
+        None => 1.0 / k,
+    };
+    (a, mu)
 }
 
 /// `rule`, or with probability `epsilon` a uniformly random one of `n_actions` actions, and

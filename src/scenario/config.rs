@@ -562,6 +562,15 @@ impl<'a> Validator<'a> {
             *demon = self.control_demon(name, &demons)?;
         }
         let training_passes = self.training(raw.training.as_ref())?;
+        if training_passes > 1
+            && let (BehaviourSpec::Excursions(_), Some(t)) = (&behaviour, &raw.training)
+        {
+            return Err(self.err(
+                t.span(),
+                "`[training]` passes > 1 cannot be combined with behaviour `excursions`: the \
+                 further passes would learn from the tests and recoveries too",
+            ));
+        }
         let control_test = match &raw.control_test {
             Some(t) => Some(self.control_test(t, &demons, &robot_spec)?),
             None => None,
@@ -1520,17 +1529,18 @@ impl<'a> Validator<'a> {
             "scripted" => &["phases", "repeat"],
             "wall_follower" => &["wall_follower", "epsilon"],
             "greedy" => &["demon", "epsilon"],
+            "excursions" => &["persistence", "actions", "excursions"],
             other => {
                 return Err(self.err(
                     b.kind.span(),
                     format!(
                         "unknown behaviour kind `{other}`: allowed: `recorded`, `constant`, \
-                         `random`, `scripted`, `wall_follower`, `greedy`"
+                         `random`, `scripted`, `wall_follower`, `greedy`, `excursions`"
                     ),
                 ));
             }
         };
-        let present: [(&str, Option<Range<usize>>); 8] = [
+        let present: [(&str, Option<Range<usize>>); 9] = [
             ("action", b.action.as_ref().map(Spanned::span)),
             ("persistence", b.persistence.as_ref().map(Spanned::span)),
             (
@@ -1548,6 +1558,7 @@ impl<'a> Validator<'a> {
             ("epsilon", b.epsilon.as_ref().map(Spanned::span)),
             ("wall_follower", b.wall_follower.as_ref().map(Spanned::span)),
             ("demon", b.demon.as_ref().map(Spanned::span)),
+            ("excursions", b.excursions.as_ref().map(Spanned::span)),
         ];
         for (key, span) in present {
             if let Some(span) = span
@@ -1592,7 +1603,7 @@ impl<'a> Validator<'a> {
             "constant" => BehaviourSpec::Constant(
                 self.action(b.action.as_ref().ok_or_else(|| missing("action"))?, actions)?,
             ),
-            "random" => {
+            "random" | "excursions" => {
                 let persistence = match &b.persistence {
                     Some(p) => self.probability("persistence", p, true)?,
                     None => 0.0,
@@ -1605,13 +1616,26 @@ impl<'a> Validator<'a> {
                     None => (0..actions.len()).collect(),
                 };
                 if list.is_empty() {
-                    return Err(
-                        self.err(raw.span(), "behaviour `random` needs at least one action")
-                    );
+                    return Err(self.err(
+                        raw.span(),
+                        format!("behaviour `{kind}` needs at least one action"),
+                    ));
                 }
-                BehaviourSpec::Random {
-                    actions: list,
-                    persistence,
+                if kind == "excursions" {
+                    BehaviourSpec::Excursions(super::excursions::spec(
+                        &self.src,
+                        b.kind.span(),
+                        b.excursions.as_ref(),
+                        legend,
+                        actions,
+                        list,
+                        persistence,
+                    )?)
+                } else {
+                    BehaviourSpec::Random {
+                        actions: list,
+                        persistence,
+                    }
                 }
             }
             "scripted" => {

@@ -212,6 +212,11 @@ pub fn run_with_robot(
 
     let features: FeatureFunction = scenario.feature_function();
     let mut horde: Horde = scenario.build_horde(features.n());
+    // Test excursions (thesis §8.4.1): no learning during the tests and the recovery.
+    let mut excursions = super::excursions::Excursions::new(scenario);
+    if excursions.is_some() {
+        horde.set_gaps(true);
+    }
     let replay = scenario.replay();
     let mut behaviour = Behaviour::new(&scenario.behaviour, scenario.actions.len(), replay);
     let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
@@ -329,7 +334,11 @@ pub fn run_with_robot(
             ),
             _ => None,
         };
-        let (a_t, mu_t) = behaviour.choose(t, &obs_t, greedy, &mut rng);
+        let excursion = excursions
+            .as_mut()
+            .and_then(|e| e.choose(t, &obs_t, &predictions, &mut rng));
+        let (a_t, mu_t) =
+            excursion.unwrap_or_else(|| behaviour.choose(t, &obs_t, greedy, &mut rng));
         if let Some(stream) = &mut stream {
             stream.push((obs_t.values.clone(), a_t, mu_t));
         }
@@ -351,8 +360,8 @@ pub fn run_with_robot(
                 at: line_of(t + 1),
                 source,
             })?;
-        horde
-            .step(&Step {
+        let learned = if excursions.as_ref().is_none_or(|e| e.learning()) {
+            horde.step(&Step {
                 x_t: &x_t,
                 x_tp1: &x_tp1,
                 obs_t: &obs_t.values,
@@ -360,12 +369,20 @@ pub fn run_with_robot(
                 a_t,
                 mu_t,
             })
-            .map_err(|source| RunError::Horde {
-                tick: t + 1,
-                at: line_of(t + 1),
-                source,
-            })?;
+        } else {
+            horde.restart_at(&x_tp1, &obs_tp1.values)
+        };
+        learned.map_err(|source| RunError::Horde {
+            tick: t + 1,
+            at: line_of(t + 1),
+            source,
+        })?;
         let predictions_tp1 = horde.predictions();
+        if let Some(e) = &mut excursions {
+            e.observe(t, |k| {
+                cumulant_and_gamma(scenario, k, &obs_tp1.values, &x_tp1, &predictions_tp1)
+            });
+        }
         for (s, ema) in series.iter_mut().zip(&mut td_error) {
             let (z, gamma) =
                 cumulant_and_gamma(scenario, s.demon, &obs_tp1.values, &x_tp1, &predictions_tp1);
@@ -481,6 +498,9 @@ pub fn run_with_robot(
         best_static,
     };
     let summary = report::write_reports(scenario, &series, &facts, out)?;
+    if let Some(e) = &excursions {
+        super::excursions::add_to_summary(out, e.finish(scenario, &horde, out)?)?;
+    }
     Ok(RunOutcome {
         summary,
         out: out.clone(),

@@ -172,6 +172,8 @@ pub(crate) struct RawBehaviour {
     pub wall_follower: Option<Spanned<RawWallFollower>>,
     /// `greedy`: the control demon.
     pub demon: Option<Spanned<String>>,
+    /// `excursions`: the tests and the recovery (`[behaviour.excursions]`).
+    pub excursions: Option<Spanned<super::excursions::RawExcursions>>,
 }
 
 /// One phase of a scripted behaviour.

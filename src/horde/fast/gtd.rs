@@ -412,6 +412,9 @@ pub(super) struct GtdGroup {
     sigma: f64,
     /// Set when the termination failed: every demon of the group is frozen.
     faulted: bool,
+    /// A [`restart_at`](Self::restart_at) left the running products other than `wᵀx` to the
+    /// next tick.
+    restarted: bool,
 }
 
 impl GtdGroup {
@@ -432,6 +435,7 @@ impl GtdGroup {
             tau: 0.0,
             sigma: 1.0,
             faulted: false,
+            restarted: false,
         }
     }
 
@@ -490,6 +494,9 @@ impl GtdGroup {
             self.add_to_support(step.x_t);
             self.q = step.x_t.values().iter().map(|x| x * x).sum();
             self.started = true;
+        }
+        if self.restarted {
+            self.finish_restart(step.x_t, parallel);
         }
         let c = self.c * rho_t;
         let ex_t: f64 = step.x_t.iter().map(|(j, x_j)| self.e_hat[j] * x_j).sum();
@@ -640,6 +647,118 @@ impl GtdGroup {
                 self.renormalise_sigma();
             }
         }
+    }
+
+    /// Learning skips to the state with features `x`, which need not follow the last one (a
+    /// gap in the stream in which nothing is learned): every lazily stored vector is made
+    /// explicit, the trace restarts at `ẽ = x` with `c = 1` (as at the first tick, so the next
+    /// tick's trace is `e = ρ x`), and the predictions become `wᵀx`. No weight, secondary
+    /// weight or RUPEE average changes. The other running products at `x` are computed by the
+    /// next tick (a gap is usually many restarts in a row, and only the last one's are used).
+    pub fn restart_at(&mut self, x: &SparseVec, parallel: bool) {
+        if self.faulted {
+            return;
+        }
+        if !self.started {
+            self.lay_out();
+            self.started = true;
+        }
+        let support = std::mem::take(&mut self.support);
+        let e_hat = &self.e_hat;
+        let restart = |b: &mut GtdBlock| {
+            let w = b.width;
+            let rupee = b.parts == 4;
+            // After the first restart of a gap nothing is lazy any more.
+            let lazy = [&b.d, &b.g, &b.g_hat, &b.f]
+                .iter()
+                .any(|c| c.iter().any(|&v| v != 0.0));
+            if lazy {
+                for &j in &support {
+                    let e_hat_j = e_hat[j as usize];
+                    let range = b.row(j as usize);
+                    let row = &mut b.rows[range];
+                    let (u, rest) = row.split_at_mut(w);
+                    fold_part(u, e_hat_j, &b.d, None);
+                    let (h, rest) = rest.split_at_mut(w);
+                    fold_part(h, e_hat_j, &b.g, None);
+                    if rupee {
+                        let (h_hat, p) = rest.split_at_mut(w);
+                        fold_part(h_hat, e_hat_j, &b.g_hat, None);
+                        fold_part(p, e_hat_j, &b.f, None);
+                    }
+                }
+                for c in [&mut b.d, &mut b.g, &mut b.g_hat, &mut b.f] {
+                    c.fill(0.0);
+                }
+            }
+            let mut v = [0.0f64; GTD_BLOCK];
+            for (j, x_j) in x.iter() {
+                let range = b.row(j);
+                for (acc, &u) in v.iter_mut().zip(&b.rows[range][..w]) {
+                    *acc += x_j * f64::from(u);
+                }
+            }
+            b.v.copy_from_slice(&v[..w]);
+        };
+        if parallel {
+            self.blocks.par_iter_mut().for_each(restart);
+        } else {
+            self.blocks.iter_mut().for_each(restart);
+        }
+        for &j in &support {
+            self.e_hat[j as usize] = 0.0;
+            self.in_support[j as usize] = false;
+        }
+        for (j, x_j) in x.iter() {
+            self.e_hat[j] = x_j;
+        }
+        self.add_to_support(x);
+        self.q = x.values().iter().map(|x| x * x).sum();
+        self.c = 1.0;
+        self.ticks_since_fold = 0;
+        self.restarted = true;
+        if self.sigma < SIGMA_MIN {
+            self.renormalise_sigma();
+        }
+    }
+
+    /// After a restart at `x` (the next tick's `x_t`): the running products `hᵀx`, `ĥᵀx`,
+    /// `d̃ᵀx` and, with `ẽ = x`, `êᵀh`, `êᵀĥ`, `êᵀd̃`.
+    fn finish_restart(&mut self, x: &SparseVec, parallel: bool) {
+        let finish = |b: &mut GtdBlock| {
+            let w = b.width;
+            let rupee = b.parts == 4;
+            let mut hx = [0.0f64; GTD_BLOCK];
+            let mut h_hat_x = [0.0f64; GTD_BLOCK];
+            let mut dx = [0.0f64; GTD_BLOCK];
+            for (j, x_j) in x.iter() {
+                let range = b.row(j);
+                let row = &b.rows[range];
+                for (acc, &h) in hx.iter_mut().zip(&row[w..2 * w]) {
+                    *acc += x_j * f64::from(h);
+                }
+                if rupee {
+                    for (acc, &h) in h_hat_x.iter_mut().zip(&row[2 * w..3 * w]) {
+                        *acc += x_j * f64::from(h);
+                    }
+                    for (acc, &p) in dx.iter_mut().zip(&row[3 * w..4 * w]) {
+                        *acc += x_j * f64::from(p);
+                    }
+                }
+            }
+            b.hx.copy_from_slice(&hx[..w]);
+            b.h_hat_x.copy_from_slice(&h_hat_x[..w]);
+            b.dx.copy_from_slice(&dx[..w]);
+            b.r.copy_from_slice(&hx[..w]);
+            b.rh.copy_from_slice(&h_hat_x[..w]);
+            b.ed.copy_from_slice(&dx[..w]);
+        };
+        if parallel {
+            self.blocks.par_iter_mut().for_each(finish);
+        } else {
+            self.blocks.iter_mut().for_each(finish);
+        }
+        self.restarted = false;
     }
 
     /// `d̃ ← σ d̃`, `σ ← 1` (only after a fold, when the lazy `F` is zero).

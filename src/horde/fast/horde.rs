@@ -390,6 +390,53 @@ impl FastHorde {
         }
         Ok(())
     }
+
+    /// Learning skips to the state `x_t` (features) with readings `obs_t`, which need not
+    /// follow the last step's `x_tp1`: a gap in the stream from which nothing is learned
+    /// (thesis §8.4.1: no learning during test excursions and recovery). Every trace restarts,
+    /// so the next [`step`](Self::step), from `x_t`, begins a new episode; the predictions
+    /// become those at `x_t`; no weight changes. Only GTD(λ) groups can restart: with TD(λ) or
+    /// GQ(λ) demons on the fast path this is an error and nothing changes.
+    pub fn restart_at(&mut self, x_t: &SparseVec, obs_t: &[f64]) -> Result<(), HordeError> {
+        let n_state = self.layout.n_state;
+        if x_t.len() != n_state {
+            return Err(HordeError::DimensionMismatch(format!(
+                "a feature vector of length {}, the fast Horde expects {n_state}",
+                x_t.len(),
+            )));
+        }
+        if let Some(slot) = self
+            .slots
+            .iter()
+            .find(|s| !matches!(s.place, Place::Gtd { .. }))
+        {
+            return Err(HordeError::InvalidDemon {
+                name: slot.name.clone(),
+                message: "only GTD(λ) demons on the fast path can restart their traces after a                           gap in the stream"
+                    .into(),
+            });
+        }
+        let parallel = self.parallel;
+        if parallel {
+            self.gtd
+                .par_iter_mut()
+                .for_each(|g| g.restart_at(x_t, parallel));
+        } else {
+            self.gtd
+                .iter_mut()
+                .for_each(|g| g.restart_at(x_t, parallel));
+        }
+        match &mut self.last {
+            Some((x, obs)) => {
+                x.clone_from(x_t);
+                obs.clear();
+                obs.extend_from_slice(obs_t);
+            }
+            None => self.last = Some((x_t.clone(), obs_t.to_vec())),
+        }
+        Ok(())
+    }
+
     /// Number of demons.
     pub fn len(&self) -> usize {
         self.slots.len()
