@@ -20,8 +20,8 @@ fn root() -> PathBuf {
 /// behaviour with persistence 0.5 and test excursions. Checks the mechanics of Algorithm 1 on
 /// the run (tests of 50 ticks, no learning outside the random behaviour, a score for every
 /// demon tested), that the median demon explains a meaningful share of its returns' variance
-/// on the excursions (the thesis's robot: 40 % after 6.7 h; the threshold is justified in the
-/// scenario file), and that each γ = 0.8 demon's final RUPEE_vec correlates
+/// on the excursions (the thesis's robot: 40 % after 6.7 h; the threshold is justified at
+/// [`MEDIAN_NMSE_AT_MOST`]), and that each γ = 0.8 demon's final RUPEE_vec correlates
 /// positively with its excursion RMSE across demons (§8.4.2).
 #[test]
 fn off_policy_many_ci_measures_off_policy_demons_on_test_excursions() {
@@ -115,10 +115,16 @@ fn off_policy_many_ci_measures_off_policy_demons_on_test_excursions() {
     }
 }
 
-/// The CI run's median NMSE must be at most this (see `scenarios/off-policy-many-ci.toml`).
-const MEDIAN_NMSE_AT_MOST: f64 = 0.8;
-/// RUPEE against excursion RMSE, range-normalised, across the γ = 0.8 demons.
-const RUPEE_CORRELATION_AT_LEAST: f64 = 0.3;
+/// The CI run's median NMSE must be at most this: the median demon explains at least 15 % of
+/// its returns' variance on the excursions. A demon that learned nothing scores 1 or more (1 for
+/// the mean of its returns, more for anything else), and the thesis's robot reached 0.60 (40 %
+/// explained) after 6.7 h. The CI run measured 0.74 (26 %) after 13 simulated minutes; the full
+/// `off-policy-many.toml` measured 0.28 (72 %) after 6.6 h, and 0.55 after its first 4 minutes.
+const MEDIAN_NMSE_AT_MOST: f64 = 0.85;
+/// RUPEE against excursion RMSE, both divided by the cumulant's range, across the γ = 0.8
+/// demons: the CI run measured Pearson 0.94 and Spearman 0.89, the full run 0.89 and 0.85. A
+/// RUPEE that told nothing of a demon's accuracy would correlate about 0.
+const RUPEE_CORRELATION_AT_LEAST: f64 = 0.5;
 
 /// Learning with gaps (Algorithm 1's tests and recovery): the fast path restarts its traces
 /// where the reference does, so after a gap both learn the same from the same transitions, and

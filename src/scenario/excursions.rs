@@ -859,13 +859,13 @@ fn scatter_plot(r: &RupeeComparison, path: &Path) -> Result<(), RunError> {
     draw(
         &[Panel {
             title: format!(
-                "{} demons: RUPEE vs excursion RMSE (Pearson {}, Spearman {})",
+                "{} demons: final RUPEE_vec vs RMSE (Pearson {}, Spearman {})",
                 r.points.len(),
                 fmt(r.pearson),
                 fmt(r.spearman)
             ),
             x_label: "excursion RMSE / cumulant range",
-            y_label: "final RUPEE_vec / cumulant range",
+            y_label: "RUPEE / range",
             curves,
             y_range: (0.0, y_max),
             x_from_zero: true,
