@@ -102,16 +102,18 @@ impl<'a> Behaviour<'a> {
                 persistence,
             } => {
                 let k = actions.len() as f64;
-                let fresh = (1.0 - persistence) / k;
                 let repeat = self
                     .previous
                     .filter(|p| actions.contains(p))
                     .filter(|_| rng.random::<f64>() < *persistence);
                 let a = repeat.unwrap_or_else(|| actions[rng.random_range(0..actions.len())]);
+                // An action listed more than once is drawn as often as it is listed.
+                let copies = actions.iter().filter(|&&b| b == a).count() as f64;
+                let fresh = (1.0 - persistence) * copies / k;
                 let mu = match self.previous.filter(|p| actions.contains(p)) {
                     Some(p) if p == a => persistence + fresh,
                     Some(_) => fresh,
-                    None => 1.0 / k,
+                    None => copies / k,
                 };
                 (a, mu)
             }
@@ -254,5 +256,25 @@ mod tests {
         assert_eq!(pick(10.0, 160.0), (3, 1.0));
         assert_eq!(pick(10.0, 10.0), (2, 1.0));
         assert_eq!(pick(10.0, 100.0), (0, 1.0));
+    }
+
+    #[test]
+    fn an_action_listed_twice_is_drawn_and_reported_twice_as_often() {
+        let spec = BehaviourSpec::Random {
+            actions: vec![0, 0, 1],
+            persistence: 0.5,
+        };
+        let mut b = Behaviour::new(&spec, 2, None);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (a, mu) = b.choose(0, &obs(vec![]), None, &mut rng);
+        assert_eq!(mu, if a == 0 { 2.0 / 3.0 } else { 1.0 / 3.0 });
+        let mut previous = a;
+        for t in 1..200 {
+            let (a, mu) = b.choose(t, &obs(vec![]), None, &mut rng);
+            let fresh = 0.5 * if a == 0 { 2.0 } else { 1.0 } / 3.0;
+            let expected = if a == previous { 0.5 + fresh } else { fresh };
+            assert!((mu - expected).abs() < 1e-12, "tick {t}: μ = {mu}");
+            previous = a;
+        }
     }
 }

@@ -155,6 +155,8 @@ pub struct Scenario {
     /// Passes over the stream (`[training]`; 1: learn online only).
     pub training_passes: u32,
     pub control_test: Option<ControlTest>,
+    /// `[[measures]]` and the `[checks]` on them.
+    pub measures: super::measures::Measures,
 }
 
 /// The landmarks of the simulated world that a `[control_test]` may aim for.
@@ -592,6 +594,18 @@ impl<'a> Validator<'a> {
         }
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
         let checks = self.checks(&raw.checks)?;
+        let measures = super::measures::resolve(
+            &super::measures::Context {
+                src: self.src,
+                demons: &demons,
+                legend: &legend,
+                actions: &actions,
+                simulated: matches!(robot_spec, RobotSpec::Simulated { .. }),
+            },
+            &raw.measures,
+            raw.checks.measure_at_least.as_ref(),
+            raw.checks.measure_at_most.as_ref(),
+        )?;
         let render = match &raw.render {
             None => None,
             Some(r) => Some(self.render(r, &robot_spec, ticks, &demons)?),
@@ -632,6 +646,7 @@ impl<'a> Validator<'a> {
             render,
             training_passes,
             control_test,
+            measures,
         })
     }
 
@@ -2459,14 +2474,15 @@ impl<'a> Validator<'a> {
                     let floor = ev.floor.as_ref().ok_or_else(|| {
                         self.err(
                             ev.event.span(),
-                            "`change_floor` needs `floor = \"wood\"` or `\"carpet\"`",
+                            "`change_floor` needs `floor = \"wood\"`, `\"carpet\"` or `\"lifted\"`",
                         )
                     })?;
-                    if !matches!(floor.get_ref().as_str(), "wood" | "carpet") {
+                    if !matches!(floor.get_ref().as_str(), "wood" | "carpet" | "lifted") {
                         return Err(self.err(
                             floor.span(),
                             format!(
-                                "unknown floor `{}`: allowed: `wood`, `carpet`",
+                                "unknown floor `{}`: allowed: `wood`, `carpet`, `lifted` (the \
+                                 robot held up in the air)",
                                 floor.get_ref()
                             ),
                         ));

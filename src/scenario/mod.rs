@@ -14,6 +14,7 @@ mod camera;
 mod config;
 mod control;
 mod error;
+mod measures;
 mod pictures;
 pub mod plot;
 mod robots;
@@ -32,6 +33,7 @@ pub use config::{
 };
 pub use control::{ControlSummary, EpisodeReport};
 pub use error::{RunError, ScenarioError};
+pub use measures::{Measure, MeasureCheck, MeasureKind, Measures};
 pub use pictures::{Painter, RenderSpec, SnapshotOptions, ViewKind, camera_of, snapshot};
 pub use robots::{
     CameraSpec, LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SerialSpec,

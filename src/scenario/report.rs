@@ -166,6 +166,10 @@ pub struct Summary {
     /// `[record] best_static`: the demon against its best static weights.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub best_static: Option<BestStatic>,
+    /// The `[[measures]]`, one object per experiment (e.g. `"time_to_stop": {…}`), at the top
+    /// level of `summary.json`.
+    #[serde(flatten)]
+    pub experiments: std::collections::BTreeMap<String, serde_json::Value>,
 }
 
 /// What the runner knows about a finished run.
@@ -182,6 +186,9 @@ pub struct RunFacts {
     pub diverged: Vec<(String, DemonStatus)>,
     pub control: Option<super::control::ControlSummary>,
     pub best_static: Option<BestStatic>,
+    /// The `[[measures]]`' reports, by experiment, and the `[checks]` on them.
+    pub experiments: std::collections::BTreeMap<String, serde_json::Value>,
+    pub measure_checks: Vec<CheckResult>,
 }
 
 /// A demon's predictions against those of the best static weights for its returns, over the
@@ -490,6 +497,7 @@ pub fn write_reports(
         Some(ticks_per_second),
     );
     checks.extend(judge_control(scenario, facts.control.as_ref()));
+    checks.extend(facts.measure_checks.iter().cloned());
     let summary = Summary {
         scenario: scenario.name.clone(),
         scenario_file: scenario.origin.clone(),
@@ -529,6 +537,7 @@ pub fn write_reports(
         checks,
         control: facts.control.clone(),
         best_static: facts.best_static.clone(),
+        experiments: facts.experiments.clone(),
     };
     write_file(
         &out.join("summary.json"),

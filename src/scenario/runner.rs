@@ -293,6 +293,8 @@ pub fn run_with_robot(
     // The transitions of the run, kept for the further passes of `[training]`.
     let mut stream: Option<Vec<(Vec<f64>, usize, f64)>> =
         (scenario.training_passes > 1).then(|| Vec::with_capacity(ticks as usize + 1));
+    // The series and conditions of the `[[measures]]`.
+    let mut measuring = super::measures::Recorder::new(scenario);
     let started = Instant::now();
     let period = Duration::from_secs_f64(scenario.control_period);
     let mut overruns = 0u64;
@@ -332,6 +334,12 @@ pub fn run_with_robot(
         let (a_t, mu_t) = behaviour.choose(t, &obs_t, greedy, &mut rng);
         if let Some(stream) = &mut stream {
             stream.push((obs_t.values.clone(), a_t, mu_t));
+        }
+        if let Some(m) = &mut measuring {
+            let wall = robot
+                .sim_view()
+                .map(|v| super::measures::wall_ahead(v.pose, v.world.pen().size()));
+            m.observe(scenario, &obs_t.values, a_t, wall);
         }
         let action_name = scenario.actions.name(a_t).unwrap_or("?");
         log.write_row(
@@ -386,6 +394,15 @@ pub fn run_with_robot(
             let (z, gamma) =
                 cumulant_and_gamma(scenario, s.demon, &obs_tp1.values, &x_tp1, &predictions_tp1);
             s.push(predictions[s.demon], z, gamma);
+        }
+        if let Some(m) = &mut measuring {
+            m.learned(
+                scenario,
+                &obs_tp1.values,
+                &x_tp1,
+                &predictions,
+                &predictions_tp1,
+            );
         }
         predictions = predictions_tp1;
         obs_t = obs_tp1;
@@ -454,6 +471,10 @@ pub fn run_with_robot(
         Some((rows, s)) => report::best_static(scenario, rows, s, out)?,
         None => None,
     };
+    let (experiments, measure_checks) = match measuring {
+        Some(m) => m.finish(scenario, out)?,
+        None => Default::default(),
+    };
     let wall_seconds = started.elapsed().as_secs_f64();
     progress.finish();
 
@@ -479,6 +500,8 @@ pub fn run_with_robot(
             .collect(),
         control,
         best_static,
+        experiments,
+        measure_checks,
     };
     let summary = report::write_reports(scenario, &series, &facts, out)?;
     Ok(RunOutcome {

@@ -40,6 +40,9 @@ pub(crate) struct RawScenario {
     pub render: Option<Spanned<RawRender>>,
     pub training: Option<Spanned<RawTraining>>,
     pub control_test: Option<Spanned<RawControlTest>>,
+    /// `[[measures]]`: numbers about a demon computed after the run.
+    #[serde(default)]
+    pub measures: Vec<Spanned<super::measures::RawMeasure>>,
 }
 
 /// `[training]`: how the demons learn from the run's stream.
@@ -392,6 +395,10 @@ pub(crate) struct RawChecks {
     pub control_successes_at_least: Option<Spanned<i64>>,
     /// `[control_test]`: episodes of the behaviour that reach the goal.
     pub behaviour_successes_at_most: Option<Spanned<i64>>,
+    /// `[[measures]]`: `"MEASURE.FIELD" = limit`, the number at least the limit.
+    pub measure_at_least: Option<std::collections::BTreeMap<String, Spanned<f64>>>,
+    /// `[[measures]]`: `"MEASURE.FIELD" = limit`, the number at most the limit.
+    pub measure_at_most: Option<std::collections::BTreeMap<String, Spanned<f64>>>,
 }
 
 /// `[render]`: pictures of a simulated run (snapshots, a video, camera frames).

@@ -1,0 +1,213 @@
+//! The prediction experiments of thesis §6.1 and §6.2 (SPEC §6 "terminations",
+//! "time-to-obstacle / time-to-stop", "bump imminence"), each through the `horde` binary on its
+//! `-ci` scenario, with its qualitative result checked on the run just made from the numbers the
+//! scenario's `[[measures]]` wrote into `summary.json`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn horde(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_horde"))
+        .args(args)
+        .current_dir(root())
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("the horde binary runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// Runs `args`, asserts exit code 0 and returns the summary of `out`.
+fn run(args: &[&str], out: &Path) -> Value {
+    let o = horde(args);
+    println!("{}", text(&o.stdout));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+fn number(v: &Value, path: &str) -> f64 {
+    let mut at = v;
+    for key in path.split('.') {
+        at = &at[key];
+    }
+    at.as_f64()
+        .unwrap_or_else(|| panic!("`{path}` is not a number: {at}"))
+}
+
+/// Thesis §6.1 on a recorded wall-following run, learned again from its log by the replay
+/// robot: the power until Light3 saturates, the imminence of the side wall and the corner
+/// lights. The thesis's demons explained 88 % of the power's variance and had NMSE 23 % (side
+/// wall) and 6–11 % (corner lights) after 3 h 20 min; after 20 minutes each must explain at
+/// least half of its target's variance in the second half of the run, and the power prediction
+/// must fall during saturation, as the target does (Fig. 6.1: "it falls all the way to zero during
+/// Light3 saturation"). The replay must learn exactly what the live run learned.
+#[test]
+fn terminations_ci_learns_the_three_questions_from_a_recorded_log() {
+    let tmp = tempfile::tempdir().unwrap();
+    let live = tmp.path().join("live");
+    let replayed = tmp.path().join("replayed");
+    let live_summary = run(
+        &[
+            "run",
+            "scenarios/terminations-ci.toml",
+            "--out",
+            live.to_str().unwrap(),
+        ],
+        &live,
+    );
+    let log = live.join("log.csv");
+    let summary = run(
+        &[
+            "replay",
+            log.to_str().unwrap(),
+            "--scenario",
+            "scenarios/terminations-ci.toml",
+            "--out",
+            replayed.to_str().unwrap(),
+        ],
+        &replayed,
+    );
+    assert!(
+        summary["robot"].as_str().unwrap().starts_with("replay"),
+        "{}",
+        summary["robot"]
+    );
+    let t = &summary["terminations"];
+    println!("{}", serde_json::to_string_pretty(t).unwrap());
+    // The replay learns exactly what the live run learned.
+    assert_eq!(t, &live_summary["terminations"]);
+    for part in [
+        "power",
+        "side_wall",
+        "corner_light0",
+        "corner_light1",
+        "corner_light2",
+        "corner_light3",
+    ] {
+        assert!(number(t, &format!("{part}.ticks")) > 1000.0, "{part}");
+        assert!(
+            replayed
+                .join(format!("terminations-{}.png", part))
+                .is_file()
+        );
+    }
+    for part in [
+        "power",
+        "side_wall",
+        "corner_light0",
+        "corner_light1",
+        "corner_light2",
+        "corner_light3",
+    ] {
+        let nmse = number(t, &format!("{part}.nmse_second_half"));
+        assert!(nmse <= 0.5, "{part}: NMSE {nmse} in the second half");
+    }
+    let during = number(t, "power_at_saturation.prediction_when");
+    let outside = number(t, "power_at_saturation.prediction_versus");
+    assert!(
+        during < 0.5 * outside,
+        "power prediction {during} while Light3 saturates, {outside} otherwise"
+    );
+}
+
+/// Thesis §6.2.1, Fig. 6.5: the time-to-stop prediction, learned off-policy by GQ(λ), re-adapts
+/// after each change of floor (carpet → in the air → wood). Measured on visits to a region of
+/// high wheel speed while stopping: after each change the prediction's error early in the new
+/// floor's segment (its first 10 % of visits) is at least 1.5 times its error late in it (the
+/// last 10 %), and from one floor to the next the late prediction moved, in the right direction,
+/// at least half as far as the true time to stop did. (With the thesis's λ = 0.1 and a coarse
+/// tiling the twin's prediction settles about 20–30 % below the true time on carpet and wood,
+/// so its level is printed, not checked.)
+#[test]
+fn time_to_stop_ci_readapts_after_each_change_of_floor() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("time-to-stop-ci");
+    let summary = run(
+        &[
+            "run",
+            "scenarios/time-to-stop-ci.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &out,
+    );
+    let t = &summary["time_to_stop"];
+    println!("{}", serde_json::to_string_pretty(t).unwrap());
+    let segments = t["segments"].as_array().unwrap();
+    assert_eq!(segments.len(), 3);
+    for s in segments {
+        assert!(number(s, "ticks") >= 20.0, "{s}");
+    }
+    // The floors really differ: the true time to stop changes by at least 20 % at each change.
+    for w in segments.windows(2) {
+        let (a, b) = (number(&w[0], "return_late"), number(&w[1], "return_late"));
+        assert!(
+            (b - a).abs() >= 0.2 * a.min(b),
+            "time to stop {a} then {b} steps"
+        );
+    }
+    let early_over_late = number(t, "min_early_over_late_error");
+    let adaptation = number(t, "min_adaptation");
+    println!(
+        "worst late level error {:.2}, adaptation {adaptation:.2}, early/late error \
+         {early_over_late:.2}",
+        number(t, "worst_late_level_error")
+    );
+    assert!(
+        early_over_late >= 1.5,
+        "early / late error {early_over_late}"
+    );
+    assert!(adaptation >= 0.5, "adaptation {adaptation}");
+    assert!(out.join("time_to_stop.png").is_file());
+}
+
+/// Thesis §6.2.2, Figs. 6.6–6.7: the bump-imminence prediction of the simulated Create is high
+/// when the wall is close ahead and low when it is far: its mean prediction within 0.3 m of the
+/// wall (the simulator's ground truth, from the robot's centre) exceeds its mean more than 0.8 m
+/// from it by at least half of what the true returns' means differ by, and the same for the
+/// demon of both bumpers.
+#[test]
+fn bump_prediction_rises_near_the_wall_and_falls_away_from_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("create-bump-ci");
+    let summary = run(
+        &[
+            "run",
+            "scenarios/create-bump-ci.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &out,
+    );
+    let b = &summary["bump_imminence"];
+    println!("{}", serde_json::to_string_pretty(b).unwrap());
+    for part in ["bump", "both"] {
+        assert!(number(b, &format!("{part}.ticks_when")) >= 50.0);
+        assert!(number(b, &format!("{part}.ticks_versus")) >= 50.0);
+        let near = number(b, &format!("{part}.prediction_when"));
+        let far = number(b, &format!("{part}.prediction_versus"));
+        let truth =
+            number(b, &format!("{part}.return_when")) - number(b, &format!("{part}.return_versus"));
+        assert!(truth > 0.1, "{part}: the returns differ by {truth} only");
+        assert!(
+            near - far >= 0.5 * truth,
+            "{part}: mean prediction {near} near the wall, {far} far from it (returns differ \
+             by {truth})"
+        );
+        assert!(out.join(format!("bump_imminence-{part}.png")).is_file());
+    }
+}
