@@ -211,3 +211,94 @@ fn bump_prediction_rises_near_the_wall_and_falls_away_from_it() {
         assert!(out.join(format!("bump_imminence-{part}.png")).is_file());
     }
 }
+
+/// A mistake in `[[measures]]` or in the checks on them is refused with exit code 2, the
+/// position of the offending value and what is allowed, and nothing is written.
+#[test]
+fn bad_measures_are_refused_with_file_line_col() {
+    let base = std::fs::read_to_string(root().join("scenarios/time-to-stop-ci.toml")).unwrap();
+    let measure = "[[measures]]\nname = \"time_to_stop\"\nkind = \"segments\"\ndemon = \"time-to-stop\"\nwhen = \"action.stop && abs(MotorSpeed0) > 0.12\"\nearly = 0.1\n";
+    assert!(
+        base.contains(measure),
+        "the CI scenario's measure as the cases expect it"
+    );
+    let cases: [(&str, &str, &str); 7] = [
+        (
+            "kind = \"segments\"",
+            "kind = \"median\"",
+            "allowed: `nmse`, `condition`, `segments`",
+        ),
+        (
+            "demon = \"time-to-stop\"\nwhen",
+            "demon = \"nobody\"\nwhen",
+            "names no demon",
+        ),
+        (
+            "abs(MotorSpeed0) > 0.12\"",
+            "abs(MotorSpeed9) > 0.12\"",
+            "MotorSpeed9",
+        ),
+        ("early = 0.1", "early = 0.9", "(0, 0.5]"),
+        (
+            "name = \"time_to_stop\"",
+            "name = \"Time-To-Stop\"",
+            "lower-case",
+        ),
+        (
+            "name = \"time_to_stop\"",
+            "name = \"checks\"",
+            "clashes with a key of summary.json",
+        ),
+        (
+            "[checks]\n",
+            "[checks]\nmeasure_at_least = { \"time_to_stop.adaptation\" = 0.5 }\n",
+            "allowed: worst_late_level_error, min_adaptation",
+        ),
+    ];
+    let tmp = tempfile::tempdir().unwrap();
+    for (k, (from, to, message)) in cases.iter().enumerate() {
+        let scenario = base.replacen(from, to, 1);
+        assert_ne!(scenario, base, "case {k}");
+        let file = tmp.path().join(format!("bad-{k}.toml"));
+        std::fs::write(&file, &scenario).unwrap();
+        let out = tmp.path().join(format!("out-{k}"));
+        let o = horde(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
+        // The line of the changed value: the first that differs from the base's.
+        let line = scenario
+            .lines()
+            .zip(base.lines())
+            .position(|(a, b)| a != b)
+            .unwrap()
+            + 1;
+        assert!(
+            err.contains(&format!("bad-{k}.toml:{line}:")),
+            "case {k}: line {line} in {err}"
+        );
+        assert!(err.contains(message), "case {k}: {err}");
+        assert!(!out.exists(), "case {k}: nothing is written");
+    }
+    // A ground-truth variable needs a simulated robot.
+    let replay = std::fs::read_to_string(root().join("scenarios/replay-demo.toml")).unwrap()
+        + "\n[[measures]]\nname = \"near\"\nkind = \"condition\"\ndemon = \"power\"\nwhen = \"truth.wall_ahead < 0.3\"\nversus = \"Bump >= 1\"\n";
+    let csv = root().join("scenarios/data/replay-demo.csv");
+    let file = tmp.path().join("bad-replay.toml");
+    std::fs::write(
+        &file,
+        replay.replace(
+            "\"data/replay-demo.csv\"",
+            &format!("{:?}", csv.to_str().unwrap()),
+        ),
+    )
+    .unwrap();
+    let o = horde(&["check", file.to_str().unwrap()]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("needs a simulated robot"), "{err}");
+}
