@@ -692,7 +692,7 @@ fn nmse(scenario: &Scenario, m: &Measure, d: &Data<'_>) -> (serde_json::Value, P
         mean_return: mean_of(&ticks, |t| d.g[t]),
     };
     let title = format!(
-        "{}: {} — NMSE {} over the run",
+        "{}: {}, NMSE {} over the run",
         m.name,
         report.demon,
         percent(report.nmse)
@@ -755,13 +755,11 @@ fn condition(
     };
     let fmt = |x: Option<f64>| x.map_or("-".to_owned(), |x| format!("{x:.3}"));
     let title = format!(
-        "{}: mean {} {} where `{}`, {} where `{}`",
+        "{}: mean {} {} when, {} versus",
         m.name,
         report.demon,
         fmt(p_when),
-        report.when,
         fmt(p_versus),
-        report.versus
     );
     let panel = time_panel(scenario, m, d, title, Some(d.versus));
     (
@@ -1023,13 +1021,13 @@ fn segments(scenario: &Scenario, m: &Measure, d: &Data<'_>) -> (serde_json::Valu
         });
     }
     let title = format!(
-        "{}: {} on each visit; segments: {}",
+        "{}: {} on each visit ({})",
         m.name,
         report.demon,
         report
             .segments
             .iter()
-            .map(|s| s.after.as_str())
+            .map(|s| s.after.trim_start_matches("change_floor "))
             .collect::<Vec<_>>()
             .join(" | ")
     );
