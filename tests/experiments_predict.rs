@@ -250,8 +250,8 @@ fn bad_measures_are_refused_with_file_line_col() {
             "clashes with a key of summary.json",
         ),
         (
-            "[checks]\n",
-            "[checks]\nmeasure_at_least = { \"time_to_stop.adaptation\" = 0.5 }\n",
+            "\"time_to_stop.min_adaptation\" = 0.5",
+            "\"time_to_stop.adaptation\" = 0.5",
             "allowed: worst_late_level_error, min_adaptation",
         ),
     ];
