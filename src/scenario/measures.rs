@@ -836,7 +836,7 @@ fn time_panel(
     Panel {
         title,
         x_label: "time (s)",
-        y_label: "prediction and return",
+        y_label: "V and G",
         curves,
         y_range: (lo - pad, hi + pad),
         x_from_zero: false,
@@ -1034,7 +1034,7 @@ fn segments(scenario: &Scenario, m: &Measure, d: &Data<'_>) -> (serde_json::Valu
     let panel = Panel {
         title,
         x_label: "visit",
-        y_label: "prediction and return",
+        y_label: "V and G",
         curves,
         y_range: (lo - pad, hi + pad),
         x_from_zero: true,
