@@ -15,6 +15,7 @@ mod config;
 mod control;
 mod error;
 mod excursions;
+mod measures;
 mod pictures;
 pub mod plot;
 mod robots;
@@ -34,6 +35,7 @@ pub use config::{
 pub use control::{ControlSummary, EpisodeReport};
 pub use error::{RunError, ScenarioError};
 pub use excursions::{ExcursionSpec, Excursions};
+pub use measures::{Measure, MeasureCheck, MeasureKind, Measures};
 pub use pictures::{Painter, RenderSpec, SnapshotOptions, ViewKind, camera_of, snapshot};
 pub use robots::{
     CameraSpec, LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SerialSpec,
