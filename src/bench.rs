@@ -23,7 +23,8 @@ use serde::{Deserialize, Serialize};
 use crate::horde::fast::FastHorde;
 use crate::horde::features::{self, ChannelRange, FeatureFunction};
 use crate::horde::{
-    Cumulant, DemonSet, GibbsPolicy, HordeError, LearnerKind, LearnerParams, Question, RupeeVec,
+    Cumulant, DemonSet, GibbsPolicy, HordeError, LearnerKind, LearnerParams, Question, RupeeScalar,
+    RupeeVec,
     SparseVec, Step, StepSize, TargetPolicy, Termination,
 };
 
@@ -38,6 +39,8 @@ pub enum Workload {
     NextingTd,
     /// Off-policy GTD(λ) demons on 300 Gibbs policies, with RUPEE_vec.
     GibbsGtdRupee,
+    /// The same with RUPEE_scalar (thesis §8.4.3, Appendix E: 3000 demons).
+    GibbsGtdRupeeScalar,
 }
 
 /// Which implementation to measure.
@@ -201,7 +204,10 @@ impl BenchHorde {
     ) -> Result<Self, HordeError> {
         match workload {
             Workload::NextingTd => Self::nexting(implementation, demons, n),
-            Workload::GibbsGtdRupee => Self::gibbs(implementation, demons, n),
+            Workload::GibbsGtdRupee => Self::gibbs_monitored(implementation, demons, n, false),
+            Workload::GibbsGtdRupeeScalar => {
+                Self::gibbs_monitored(implementation, demons, n, true)
+            }
         }
     }
 
@@ -210,6 +216,17 @@ impl BenchHorde {
         implementation: Implementation,
         demons: usize,
         n: usize,
+    ) -> Result<Self, HordeError> {
+        Self::gibbs_monitored(implementation, demons, n, false)
+    }
+
+    /// `demons` off-policy GTD(λ) demons on 300 Gibbs policies, with RUPEE_scalar when
+    /// `scalar`, else RUPEE_vec (the same `α_ĥ` and `β₀`).
+    pub fn gibbs_monitored(
+        implementation: Implementation,
+        demons: usize,
+        n: usize,
+        scalar: bool,
     ) -> Result<Self, HordeError> {
         let lambda = 0.9;
         let alpha = StepSize::PerActiveFeature((1.0 - lambda) * 0.05);
@@ -222,14 +239,22 @@ impl BenchHorde {
                 let mut set = DemonSet::new(n, ACTIONS);
                 for (name, q) in questions {
                     let id = set.add(name, q, LearnerKind::Gtd, &params)?;
-                    set.monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?;
+                    if scalar {
+                        set.monitor_rupee_scalar(id, RupeeScalar::new(n, alpha_hat, beta_0)?)?;
+                    } else {
+                        set.monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?;
+                    }
                 }
                 BenchHorde::Reference(set)
             }
             Implementation::Fast => {
                 let mut set = FastHorde::new(n, ACTIONS);
                 for (name, q) in questions {
-                    set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
+                    if scalar {
+                        set.add_with_rupee_scalar(name, q, &params, alpha_hat, beta_0)?;
+                    } else {
+                        set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
+                    }
                 }
                 BenchHorde::Fast(Box::new(set))
             }

@@ -149,6 +149,10 @@ pub struct BenchArgs {
     /// GTD(λ) + RUPEE demon).
     #[arg(long, default_value_t = 90000)]
     pub reference_up_to: usize,
+    /// Numbers of GTD(λ) + RUPEE_scalar demons on 300 Gibbs policies to measure, comma-separated
+    /// (0 to skip; thesis §8.4.3: 3000 demons in 78 ms a step).
+    #[arg(long, value_delimiter = ',', default_values_t = [3000])]
+    pub gtd_scalar_demons: Vec<usize>,
     /// Measure the renderer instead: frames per second of 640 × 480 top-down snapshots and of
     /// 160 × 120 camera frames, on the adapter it finds.
     #[arg(long)]

@@ -463,6 +463,11 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
             &args.gtd_demons,
             "GTD(λ) + RUPEE_vec, 300 Gibbs target policies, γ ∈ {0, 0.5, 0.8, 0.95}, μ = 1/7",
         ),
+        (
+            "gtd-scalar",
+            &args.gtd_scalar_demons,
+            "GTD(λ) + RUPEE_scalar, 300 Gibbs target policies, γ ∈ {0, 0.5, 0.8, 0.95}, μ = 1/7",
+        ),
     ];
     for (workload, sizes, title) in sections {
         // `--gtd-demons 0` (or an empty list) skips a section.
@@ -543,6 +548,7 @@ fn bench_worker(which: &str, args: &BenchArgs) -> Result<ExitCode> {
     let workload = match workload {
         "td" => Workload::NextingTd,
         "gtd" => Workload::GibbsGtdRupee,
+        "gtd-scalar" => Workload::GibbsGtdRupeeScalar,
         other => anyhow::bail!("unknown workload `{other}`"),
     };
     let implementation = match implementation {

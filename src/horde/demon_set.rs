@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use super::learners::greedy_probabilities;
 use super::{
     CheckedParams, Cumulant, DemonId, HordeError, Learner, LearnerKind, LearnerParams, Question,
-    RupeeVec, Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition, Ude,
+    RupeeScalar, RupeeVec, Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition, Ude,
 };
 
 /// Why a demon stopped learning.
@@ -69,6 +69,7 @@ pub struct Demon {
     delta: f64,
     rupee: Option<RupeeVec>,
     ude: Option<Ude>,
+    rupee_scalar: Option<RupeeScalar>,
 }
 
 impl Demon {
@@ -95,9 +96,13 @@ impl Demon {
     pub fn delta(&self) -> f64 {
         self.delta
     }
-    /// The RUPEE_vec estimate of its RMSPBE, when monitored.
+    /// The RUPEE estimate of its RMSPBE (RUPEE_vec, or RUPEE_scalar when monitored by that),
+    /// when monitored.
     pub fn rupee(&self) -> Option<f64> {
-        self.rupee.as_ref().map(RupeeVec::value)
+        match &self.rupee_scalar {
+            Some(r) => Some(r.value()),
+            None => self.rupee.as_ref().map(RupeeVec::value),
+        }
     }
     /// Its UDE, when monitored.
     pub fn ude(&self) -> Option<f64> {
@@ -231,6 +236,7 @@ impl DemonSet {
             delta: 0.0,
             rupee: None,
             ude: None,
+            rupee_scalar: None,
         });
         self.referenced.push(false);
         self.by_name.insert(name, id);
@@ -273,6 +279,29 @@ impl DemonSet {
             });
         }
         d.rupee = Some(rupee);
+        Ok(())
+    }
+
+    /// Monitors a demon's learning progress with RUPEE_scalar (thesis eq. 8.2) instead of
+    /// RUPEE_vec. Its length must match the demon's weights.
+    pub fn monitor_rupee_scalar(
+        &mut self,
+        id: DemonId,
+        rupee: RupeeScalar,
+    ) -> Result<(), HordeError> {
+        let d = &mut self.demons[id.0];
+        let n = d.learner.weights().len();
+        if rupee.h_hat().len() != n || d.learner.trace().is_none() {
+            return Err(HordeError::InvalidDemon {
+                name: d.name.clone(),
+                message: format!(
+                    "RUPEE over {} features cannot monitor a learner of {n} (or one without a trace)",
+                    rupee.h_hat().len()
+                ),
+            });
+        }
+        d.rupee = None;
+        d.rupee_scalar = Some(rupee);
         Ok(())
     }
 
@@ -682,8 +711,14 @@ fn update_demon(d: &mut Demon, s: &Shared, step: &Step<'_>, layout: StateActionL
     if let (Some(rupee), Some(e)) = (&mut d.rupee, d.learner.trace()) {
         rupee.update(d.delta, e, x_t);
     }
+    if let (Some(rupee), Some(e)) = (&mut d.rupee_scalar, d.learner.trace()) {
+        rupee.update(d.delta, e, x_t);
+    }
     if let Some(ude) = &mut d.ude {
-        ude.update(d.delta);
+        // The importance-weighted TD error ρδ: for an off-policy demon, the errors of the
+        // transitions its target policy would make (E_μ[ρδ] = E_π[δ]), not those of the
+        // behaviour's other actions, which its prediction is not about; ρ = 1 on-policy.
+        ude.update(s.rho_t * d.delta);
     }
     d.prediction = d.learner.predict(x_tp1);
     let finite = d.delta.is_finite()

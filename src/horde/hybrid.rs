@@ -11,7 +11,7 @@ use super::demon_set::check_demon;
 use super::fast::FastHorde;
 use super::{
     Cumulant, DemonId, DemonSet, DemonStatus, HordeError, LearnerKind, LearnerParams, Question,
-    RupeeVec, SparseVec, StateActionLayout, Step, StepSize, TargetPolicy, Ude,
+    RupeeScalar, RupeeVec, SparseVec, StateActionLayout, Step, StepSize, TargetPolicy, Ude,
 };
 
 /// A demon as added, before placement.
@@ -23,6 +23,8 @@ struct Spec {
     params: LearnerParams,
     rupee: Option<(StepSize, f64)>,
     ude: Option<(f64, f64)>,
+    /// `rupee` is RUPEE_scalar rather than RUPEE_vec.
+    rupee_scalar: bool,
 }
 
 /// Where a placed demon lives, by its id there.
@@ -111,6 +113,7 @@ impl Horde {
             params: *params,
             rupee: None,
             ude: None,
+            rupee_scalar: false,
         });
         Ok(id)
     }
@@ -145,6 +148,20 @@ impl Horde {
     ) -> Result<(), HordeError> {
         RupeeVec::new(0, alpha_hat, beta_0)?;
         self.specs[id.0].rupee = Some((alpha_hat, beta_0));
+        self.specs[id.0].rupee_scalar = false;
+        Ok(())
+    }
+
+    /// Monitors a demon with RUPEE_scalar (`α_ĥ`, `β₀`) instead of RUPEE_vec.
+    pub fn monitor_rupee_scalar(
+        &mut self,
+        id: DemonId,
+        alpha_hat: StepSize,
+        beta_0: f64,
+    ) -> Result<(), HordeError> {
+        RupeeScalar::new(0, alpha_hat, beta_0)?;
+        self.specs[id.0].rupee = Some((alpha_hat, beta_0));
+        self.specs[id.0].rupee_scalar = true;
         Ok(())
     }
 
@@ -182,6 +199,15 @@ impl Horde {
                 && (s.rupee.is_none() || s.kind == LearnerKind::Gtd);
             if fast_ok {
                 let id = match s.rupee {
+                    Some((alpha_hat, beta_0)) if s.rupee_scalar => {
+                        self.fast.add_with_rupee_scalar(
+                            s.name.clone(),
+                            s.question.clone(),
+                            &s.params,
+                            alpha_hat,
+                            beta_0,
+                        )?
+                    }
                     Some((alpha_hat, beta_0)) => self.fast.add_with_rupee(
                         s.name.clone(),
                         s.question.clone(),
@@ -210,9 +236,14 @@ impl Horde {
                 .reference
                 .add(s.name.clone(), question, s.kind, &s.params)?;
             let n = self.reference.demon(id).learner().weights().len();
-            if let Some((alpha_hat, beta_0)) = s.rupee {
-                self.reference
-                    .monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?;
+            match s.rupee {
+                Some((alpha_hat, beta_0)) if s.rupee_scalar => self
+                    .reference
+                    .monitor_rupee_scalar(id, RupeeScalar::new(n, alpha_hat, beta_0)?)?,
+                Some((alpha_hat, beta_0)) => self
+                    .reference
+                    .monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?,
+                None => {}
             }
             if let Some((beta_0, epsilon)) = s.ude {
                 self.reference.monitor_ude(id, Ude::new(beta_0, epsilon)?);
@@ -336,7 +367,7 @@ impl Horde {
             .collect()
     }
 
-    /// A demon's RUPEE_vec estimate, when monitored.
+    /// A demon's RUPEE estimate (RUPEE_vec or RUPEE_scalar), when monitored.
     pub fn rupee(&self, id: DemonId) -> Option<f64> {
         match self.places.get(id.0) {
             None => self.specs[id.0].rupee.map(|_| 0.0),

@@ -309,7 +309,8 @@ impl Ude {
         Self::new(10.0 * alpha, epsilon)
     }
 
-    /// Takes one TD error and returns the new UDE.
+    /// Takes one TD error and returns the new UDE. (A [`DemonSet`](super::DemonSet) feeds an
+    /// off-policy demon's UDE its importance-weighted TD error `ρδ`.)
     pub fn update(&mut self, delta: f64) -> f64 {
         let delta_bar = self.ema.update(delta);
         // Welford's long-run mean and sum of squared deviations.

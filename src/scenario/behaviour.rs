@@ -55,6 +55,9 @@ pub enum BehaviourSpec {
         demon: usize,
         epsilon: f64,
     },
+    /// Thesis §9.2's adaptive behaviour (Algorithm 2): the target policy of the demon with the
+    /// largest UDE, when it is large enough ([`UdeAdaptive`](super::adaptive::UdeAdaptive)).
+    UdeAdaptive(super::adaptive::UdeAdaptive),
 }
 
 /// A behaviour while it runs.
@@ -64,6 +67,8 @@ pub struct Behaviour<'a> {
     n_actions: usize,
     previous: Option<usize>,
     replay: Option<&'a Replay>,
+    /// The state of a [`BehaviourSpec::UdeAdaptive`] behaviour.
+    adaptive: super::adaptive::AdaptiveState,
 }
 
 impl<'a> Behaviour<'a> {
@@ -74,7 +79,20 @@ impl<'a> Behaviour<'a> {
             n_actions: n_actions.max(1),
             previous: None,
             replay,
+            adaptive: Default::default(),
         }
+    }
+
+    /// Tells a [`BehaviourSpec::UdeAdaptive`] behaviour the latest UDE of each of its demons
+    /// (the others ignore it).
+    pub fn set_ude(&mut self, ude: &[f64]) {
+        self.adaptive.set_ude(ude);
+    }
+
+    /// The demon whose target policy a [`BehaviourSpec::UdeAdaptive`] behaviour follows now (an
+    /// index into its `demons`; `None` while it recovers from a bump, and for the others).
+    pub fn following(&self) -> Option<usize> {
+        self.adaptive.following()
     }
 
     /// The action for tick `tick` from observation `obs`, and its probability under μ. A
@@ -145,6 +163,7 @@ impl<'a> Behaviour<'a> {
                 let rule = greedy.expect("a greedy behaviour is told its demon's greedy action");
                 epsilon_greedy(rule, *epsilon, self.n_actions, rng)
             }
+            BehaviourSpec::UdeAdaptive(spec) => self.adaptive.choose(spec, tick, obs, rng),
         };
         self.previous = Some(chosen.0);
         chosen

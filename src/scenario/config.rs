@@ -59,7 +59,10 @@ pub struct DemonSpec {
     pub params: LearnerParams,
     /// Monitored by RUPEE_vec with the thesis's robot settings (α_ĥ = 5α, β₀ = (1−λ)α₀/30).
     pub rupee: bool,
-    /// Monitored by UDE with the thesis's settings (β₀ = 10α, ε = 10⁻³).
+    /// Monitored by RUPEE_scalar instead (α_ĥ = 5α, β₀ = (1−λ)α₀/20).
+    pub rupee_scalar: bool,
+    /// Monitored by UDE with the thesis's settings (β₀ = 10α, ε = 10⁻³; α the step size per
+    /// feature, α₀/‖x‖₁ for a normalised step size).
     pub ude: bool,
 }
 
@@ -109,6 +112,8 @@ pub struct RecordSpec {
     pub plots: bool,
     /// The demon compared with its best static weights (thesis Fig. 5.3).
     pub best_static: Option<usize>,
+    /// `monitors_every`: the demons' RUPEE and UDE into `monitors.csv`.
+    pub monitors: Option<super::monitors::MonitorRecord>,
 }
 
 /// `[checks]`, resolved: each is judged on the last checkpoint.
@@ -122,6 +127,10 @@ pub struct Checks {
     pub control_successes_at_least: Option<usize>,
     /// `[control_test]`: at most this many behaviour episodes reach the goal.
     pub behaviour_successes_at_most: Option<usize>,
+    /// `[checks.monitor_event]`: a monitor falls, jumps at an event and falls again.
+    pub monitor_event: Option<super::monitors::MonitorEventCheck>,
+    /// `[checks.action_after_event]`: an action is chosen more often after an event.
+    pub action_after_event: Option<super::monitors::ActionEventCheck>,
 }
 
 /// A validated scenario: everything the runner needs, with every name resolved.
@@ -210,7 +219,8 @@ impl Scenario {
     /// than one training pass every demon learns on the reference path, which has episodes
     /// ([`Horde::start_episode`]).
     pub fn build_horde(&self, n_features: usize) -> Horde {
-        let mut horde = build_horde(&self.demons, n_features, self.actions.len())
+        let active = self.feature_function().active_count();
+        let mut horde = build_horde(&self.demons, n_features, self.actions.len(), active)
             .map_err(|(_, e)| e)
             .expect("the Horde was built during validation");
         if self.training_passes > 1 {
@@ -340,7 +350,7 @@ pub fn parse_str(
 
 type Result2<T> = Result<T, ScenarioError>;
 
-struct Validator<'a> {
+pub(super) struct Validator<'a> {
     src: SourceText<'a>,
     base_dir: &'a Path,
     overrides: &'a Overrides,
@@ -363,6 +373,7 @@ struct LearnerLayer<'r> {
     lstd_epsilon: Option<&'r Spanned<f64>>,
     rupee: Option<bool>,
     ude: Option<bool>,
+    rupee_scalar: Option<bool>,
 }
 
 macro_rules! layer {
@@ -376,6 +387,7 @@ macro_rules! layer {
             lstd_epsilon: $r.lstd_epsilon.as_ref(),
             rupee: $r.rupee,
             ude: $r.ude,
+            rupee_scalar: $r.rupee_scalar,
         }
     };
 }
@@ -386,6 +398,7 @@ struct ResolvedLearner {
     params: LearnerParams,
     rupee: bool,
     ude: bool,
+    rupee_scalar: bool,
     kind_span: Option<Range<usize>>,
 }
 
@@ -394,7 +407,7 @@ const DEFAULT_ALPHA: f64 = 0.1;
 const DEFAULT_LAMBDA: f64 = 0.9;
 
 impl<'a> Validator<'a> {
-    fn err(&self, span: Range<usize>, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn err(&self, span: Range<usize>, message: impl Into<String>) -> ScenarioError {
         self.src.error(span, message)
     }
 
@@ -548,7 +561,12 @@ impl<'a> Validator<'a> {
             .build(&channel_ranges(&legend), &prediction_ranges)
             .map_err(|e| self.err(raw.features.span(), format!("invalid features: {e}")))?;
 
-        if let Err((k, e)) = build_horde(&demons, function.n(), actions.len()) {
+        if let Err((k, e)) = build_horde(
+            &demons,
+            function.n(),
+            actions.len(),
+            function.active_count(),
+        ) {
             return Err(self.err(spans[k].clone(), format!("invalid demon: {e}")));
         }
 
@@ -591,7 +609,9 @@ impl<'a> Validator<'a> {
             record.best_static = Some(k);
         }
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
-        let checks = self.checks(&raw.checks)?;
+        let mut checks = self.checks(&raw.checks)?;
+        self.event_checks(&raw, &mut checks, &events, &record, &demons, &actions)?;
+        self.resolve_ude_adaptive(&raw, &mut behaviour, &demons)?;
         let render = match &raw.render {
             None => None,
             Some(r) => Some(self.render(r, &robot_spec, ticks, &demons)?),
@@ -1520,17 +1540,40 @@ impl<'a> Validator<'a> {
             "scripted" => &["phases", "repeat"],
             "wall_follower" => &["wall_follower", "epsilon"],
             "greedy" => &["demon", "epsilon"],
+            "ude_adaptive" => &[
+                "demons",
+                "threshold",
+                "steps",
+                "non_reactive_ticks",
+                "bump",
+                "recover",
+            ],
             other => {
                 return Err(self.err(
                     b.kind.span(),
                     format!(
                         "unknown behaviour kind `{other}`: allowed: `recorded`, `constant`, \
-                         `random`, `scripted`, `wall_follower`, `greedy`"
+                         `random`, `scripted`, `wall_follower`, `greedy`, `ude_adaptive`"
                     ),
                 ));
             }
         };
-        let present: [(&str, Option<Range<usize>>); 8] = [
+        let first = |v: &Option<Vec<Spanned<String>>>| {
+            v.as_ref().and_then(|a| a.first()).map(Spanned::span)
+        };
+        let present: [(&str, Option<Range<usize>>); 14] = [
+            ("demons", first(&b.demons)),
+            ("threshold", b.threshold.as_ref().map(Spanned::span)),
+            ("steps", b.steps.as_ref().map(Spanned::span)),
+            (
+                "non_reactive_ticks",
+                b.non_reactive_ticks.as_ref().map(Spanned::span),
+            ),
+            ("bump", first(&b.bump)),
+            (
+                "recover",
+                b.recover.as_ref().and_then(|a| a.first()).map(Spanned::span),
+            ),
             ("action", b.action.as_ref().map(Spanned::span)),
             ("persistence", b.persistence.as_ref().map(Spanned::span)),
             (
@@ -1678,6 +1721,7 @@ impl<'a> Validator<'a> {
                     },
                 }
             }
+            "ude_adaptive" => BehaviourSpec::UdeAdaptive(self.ude_adaptive(raw, legend, actions)?),
             _ => unreachable!("kinds are checked above"),
         })
     }
@@ -1902,6 +1946,7 @@ impl<'a> Validator<'a> {
             params,
             rupee: item.rupee.or(defaults.rupee).unwrap_or(false),
             ude: item.ude.or(defaults.ude).unwrap_or(false),
+            rupee_scalar: item.rupee_scalar.or(defaults.rupee_scalar).unwrap_or(false),
             kind_span,
         })
     }
@@ -2053,6 +2098,7 @@ impl<'a> Validator<'a> {
             params,
             rupee,
             ude,
+            rupee_scalar,
             kind_span,
         } = self.learner(&layer!(d), defaults)?;
         let cumulant = self.cumulant(&d.cumulant, ctx, earlier)?;
@@ -2096,6 +2142,7 @@ impl<'a> Validator<'a> {
             params,
             rupee,
             ude,
+            rupee_scalar,
         })
     }
 
@@ -2193,18 +2240,22 @@ impl<'a> Validator<'a> {
             "every_sensor" => &["channels"],
             "random_features" => &["count", "seed", "include_bias"],
             "every_policy" => &["channels", "policies"],
+            "gibbs_policies" => &["channels", "count", "seed", "policy_count", "parameters"],
             other => {
                 return Err(self.err(
                     g.kind.span(),
                     format!(
                         "unknown generator `{other}`: allowed: `every_sensor` (each channel × γ), \
                          `random_features` (N random features × γ), `every_policy` (each \
-                         constant-action policy × channel × γ)"
+                         constant-action policy × channel × γ), `gibbs_policies` (N unique random \
+                         combinations of a random Gibbs policy, a channel and a γ)"
                     ),
                 ));
             }
         };
-        let present: [(&str, Option<Range<usize>>); 5] = [
+        let present: [(&str, Option<Range<usize>>); 7] = [
+            ("policy_count", g.policy_count.as_ref().map(Spanned::span)),
+            ("parameters", g.parameters.as_ref().map(Spanned::span)),
             (
                 "channels",
                 g.channels
@@ -2248,9 +2299,10 @@ impl<'a> Validator<'a> {
             params,
             rupee,
             ude,
+            rupee_scalar,
             kind_span,
         } = self.learner(&learner_layer, defaults)?;
-        if kind_name == "every_policy"
+        if matches!(kind_name, "every_policy" | "gibbs_policies")
             && g.learner.is_none()
             && matches!(kind, LearnerKind::Td | LearnerKind::TrueOnlineTd)
         {
@@ -2275,6 +2327,7 @@ impl<'a> Validator<'a> {
             params,
             rupee,
             ude,
+            rupee_scalar,
         };
         let mut out = Vec::new();
         match kind_name {
@@ -2359,6 +2412,20 @@ impl<'a> Validator<'a> {
                     }
                 }
             }
+            "gibbs_policies" => {
+                self.check_policy_fits(
+                    &TargetPolicy::Constant(0),
+                    kind,
+                    kind_span.unwrap_or(g.kind.span()),
+                    Some(g.kind.span()),
+                    ctx,
+                )?;
+                for (name, cumulant, gamma, policy) in
+                    self.gibbs_demons(raw, &channels, &gammas, ctx)?
+                {
+                    out.push(make(name, cumulant, gamma, policy));
+                }
+            }
             _ => unreachable!("kinds are checked above"),
         }
         Ok(out)
@@ -2404,6 +2471,24 @@ impl<'a> Validator<'a> {
             evaluate_at_most: positive("evaluate_at_most", &raw.evaluate_at_most, 256)? as usize,
             plots: raw.plots.unwrap_or(true),
             best_static: None,
+            monitors: match &raw.monitors_every {
+                None => {
+                    if let Some(v) = &raw.monitors_shown {
+                        return Err(self.err(
+                            v.span(),
+                            "`monitors_shown` needs `monitors_every = N` (a row every N ticks)",
+                        ));
+                    }
+                    None
+                }
+                every => Some(super::monitors::MonitorRecord {
+                    every: positive("monitors_every", every, 1)?,
+                    shown: match &raw.monitors_shown {
+                        None => 30,
+                        shown => positive("monitors_shown", shown, 30)? as usize,
+                    },
+                }),
+            },
         })
     }
 
@@ -2682,18 +2767,404 @@ impl<'a> Validator<'a> {
                 "behaviour_successes_at_most",
                 &raw.behaviour_successes_at_most,
             )?,
+            monitor_event: None,
+            action_after_event: None,
         })
     }
 }
 
 /// What a demon's names resolve against.
-struct DemonContext<'a> {
+pub(super) struct DemonContext<'a> {
     names: &'a [&'a str],
     actions: &'a ActionSet,
     n_features: usize,
     seed: u64,
     /// Whether the behaviour's probabilities are known (a replayed log may lack them).
     has_mu: bool,
+}
+
+impl Validator<'_> {
+    /// The demons of a `gibbs_policies` generator (thesis §8.4.3): `policy_count` random Gibbs
+    /// policies of `parameters` N(0, 1) parameters each, and `count` distinct combinations of
+    /// one of them, a channel and a γ, drawn at random with the generator's seed. Each is named
+    /// `gibbsP:CHANNEL@γ`, P the policy's index.
+    fn gibbs_demons(
+        &self,
+        raw: &Spanned<RawGenerator>,
+        channels: &[usize],
+        gammas: &[f64],
+        ctx: &DemonContext<'_>,
+    ) -> Result2<Vec<(String, Cumulant, f64, TargetPolicy)>> {
+        let g = raw.get_ref();
+        let needs = |key: &str| {
+            self.err(
+                g.kind.span(),
+                format!("generator `gibbs_policies` needs `{key}`"),
+            )
+        };
+        let within = |key: &str, v: &Spanned<i64>, max: usize, what: &str| -> Result2<usize> {
+            usize::try_from(*v.get_ref())
+                .ok()
+                .filter(|&k| k >= 1 && k <= max)
+                .ok_or_else(|| {
+                    self.err(
+                        v.span(),
+                        format!(
+                            "`{key}` = {} is not allowed: it must lie in 1..={max} ({what})",
+                            v.get_ref()
+                        ),
+                    )
+                })
+        };
+        let n = ctx.n_features * ctx.actions.len().max(1);
+        let policy_count = within(
+            "policy_count",
+            g.policy_count.as_ref().ok_or_else(|| needs("policy_count"))?,
+            100_000,
+            "random policies",
+        )?;
+        let parameters = within(
+            "parameters",
+            g.parameters.as_ref().ok_or_else(|| needs("parameters"))?,
+            n,
+            "features × actions",
+        )?;
+        let combinations = policy_count * channels.len() * gammas.len();
+        let count = within(
+            "count",
+            g.count.as_ref().ok_or_else(|| needs("count"))?,
+            combinations,
+            "the distinct combinations of policy, channel and γ",
+        )?;
+        let seed = g.seed.map_or(ctx.seed, |s| s as u64);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let policies: Vec<TargetPolicy> = (0..policy_count)
+            .map(|_| TargetPolicy::Gibbs(random_gibbs(n, parameters, rng.random::<u64>())))
+            .collect();
+        // Distinct combinations, in the order drawn (the thesis's "unique demons").
+        let picked = sample(&mut rng, combinations, count).into_vec();
+        Ok(picked
+            .into_iter()
+            .map(|i| {
+                let p = i / (channels.len() * gammas.len());
+                let c = channels[(i / gammas.len()) % channels.len()];
+                let gamma = gammas[i % gammas.len()];
+                (
+                    format!("gibbs{p}:{}@{gamma:?}", ctx.names[c]),
+                    Cumulant::Channel(c),
+                    gamma,
+                    policies[p].clone(),
+                )
+            })
+            .collect())
+    }
+}
+
+impl Validator<'_> {
+    /// The scheduled event a check names (`event = "…"`, default the first event), and its name.
+    fn checked_event(
+        &self,
+        name: Option<&Spanned<String>>,
+        table: Range<usize>,
+        events: &[ScheduledEvent],
+    ) -> Result2<(String, u64)> {
+        let found = events
+            .iter()
+            .find(|e| name.is_none_or(|n| super::monitors::event_name(&e.kind) == n.get_ref()));
+        match (found, name) {
+            (Some(e), _) => Ok((super::monitors::event_name(&e.kind).to_owned(), e.tick)),
+            (None, Some(n)) => Err(self.err(
+                n.span(),
+                format!(
+                    "the scenario schedules no `{}` event: add one in `[[events]]`",
+                    n.get_ref()
+                ),
+            )),
+            (None, None) => Err(self.err(
+                table,
+                "this check compares the run before and after an event, and the scenario \
+                 schedules none: add one in `[[events]]`",
+            )),
+        }
+    }
+
+    fn window(&self, v: &Spanned<i64>) -> Result2<u64> {
+        u64::try_from(*v.get_ref())
+            .ok()
+            .filter(|&w| w >= 1)
+            .ok_or_else(|| {
+                self.err(
+                    v.span(),
+                    format!(
+                        "`window` = {} is not allowed: it is at least 1 tick",
+                        v.get_ref()
+                    ),
+                )
+            })
+    }
+
+    /// `[checks.monitor_event]` and `[checks.action_after_event]`, once the events, the demons
+    /// and `[record]` are known.
+    fn event_checks(
+        &self,
+        raw: &RawScenario,
+        checks: &mut Checks,
+        events: &[ScheduledEvent],
+        record: &RecordSpec,
+        demons: &[DemonSpec],
+        actions: &ActionSet,
+    ) -> Result2<()> {
+        use super::monitors::{ActionEventCheck, MonitorEventCheck, MonitorKind, MonitorOf};
+        if let Some(m) = &raw.checks.monitor_event {
+            let c = m.get_ref();
+            if record.monitors.is_none() {
+                return Err(self.err(
+                    m.span(),
+                    "`[checks.monitor_event]` judges the recorded monitors: it needs \
+                     `[record] monitors_every = N`",
+                ));
+            }
+            let monitor = match c.monitor.get_ref().as_str() {
+                "rupee" => MonitorKind::Rupee,
+                "ude" => MonitorKind::Ude,
+                other => {
+                    return Err(self.err(
+                        c.monitor.span(),
+                        format!("unknown monitor `{other}`: allowed: `rupee`, `ude`"),
+                    ));
+                }
+            };
+            let monitored = |d: &DemonSpec| match monitor {
+                MonitorKind::Rupee => d.rupee || d.rupee_scalar,
+                MonitorKind::Ude => d.ude,
+            };
+            if !demons.iter().any(monitored) {
+                return Err(self.err(
+                    c.monitor.span(),
+                    format!(
+                        "no demon is monitored by `{}`: set `{} = true` on demons or generators",
+                        monitor.name(),
+                        monitor.name()
+                    ),
+                ));
+            }
+            let (of, of_name) = match &c.of {
+                None => (MonitorOf::Median, "median".to_owned()),
+                Some(v) => match v.get_ref().as_str() {
+                    "median" => (MonitorOf::Median, "median".to_owned()),
+                    "mean" => (MonitorOf::Mean, "mean".to_owned()),
+                    name => match demons.iter().position(|d| d.name == name) {
+                        Some(k) if monitored(&demons[k]) => (MonitorOf::Demon(k), name.to_owned()),
+                        _ => {
+                            return Err(self.err(
+                                v.span(),
+                                format!(
+                                    "`of` = `{name}` is not allowed: `median`, `mean`, or the \
+                                     name of a demon with `{} = true`",
+                                    monitor.name()
+                                ),
+                            ));
+                        }
+                    },
+                },
+            };
+            let (event, event_tick) = self.checked_event(c.event.as_ref(), m.span(), events)?;
+            let fraction = |v: &Spanned<f64>| -> Result2<f64> {
+                let x = *v.get_ref();
+                if x > 0.0 && x < 1.0 {
+                    Ok(x)
+                } else {
+                    Err(self.err(
+                        v.span(),
+                        format!("`falls_by_at_least` = {x} is not allowed: it lies in (0, 1)"),
+                    ))
+                }
+            };
+            let factor = |v: &Spanned<f64>| -> Result2<f64> {
+                let x = *v.get_ref();
+                if x.is_finite() && x > 0.0 {
+                    Ok(x)
+                } else {
+                    Err(self.err(
+                        v.span(),
+                        format!("`jumps_by_at_least` = {x} is not allowed: it must be finite and > 0"),
+                    ))
+                }
+            };
+            if c.falls_by_at_least.is_none() && c.jumps_by_at_least.is_none() {
+                return Err(self.err(
+                    m.span(),
+                    "`[checks.monitor_event]` checks nothing: give `falls_by_at_least` and/or \
+                     `jumps_by_at_least`",
+                ));
+            }
+            checks.monitor_event = Some(MonitorEventCheck {
+                monitor,
+                of,
+                of_name,
+                event,
+                event_tick,
+                window: self.window(&c.window)?,
+                falls_by_at_least: c.falls_by_at_least.as_ref().map(fraction).transpose()?,
+                jumps_by_at_least: c.jumps_by_at_least.as_ref().map(factor).transpose()?,
+            });
+        }
+        if let Some(a) = &raw.checks.action_after_event {
+            let c = a.get_ref();
+            let (event, event_tick) = self.checked_event(c.event.as_ref(), a.span(), events)?;
+            let r = *c.ratio_at_least.get_ref();
+            if !(r.is_finite() && r > 0.0) {
+                return Err(self.err(
+                    c.ratio_at_least.span(),
+                    format!("`ratio_at_least` = {r} is not allowed: it must be finite and > 0"),
+                ));
+            }
+            checks.action_after_event = Some(ActionEventCheck {
+                action: self.action(&c.action, actions)?,
+                action_name: c.action.get_ref().clone(),
+                event,
+                event_tick,
+                window: self.window(&c.window)?,
+                window_before: match &c.window_before {
+                    Some(w) => self.window(w)?,
+                    None => self.window(&c.window)?,
+                },
+                ratio_at_least: r,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Validator<'_> {
+    /// `kind = "ude_adaptive"`, but for its demons (resolved by [`Self::resolve_ude_adaptive`]
+    /// once they are known).
+    fn ude_adaptive(
+        &self,
+        raw: &Spanned<RawBehaviour>,
+        legend: &Legend,
+        actions: &ActionSet,
+    ) -> Result2<super::adaptive::UdeAdaptive> {
+        let b = raw.get_ref();
+        let demons = b.demons.as_ref().map_or(0, Vec::len);
+        if demons == 0 {
+            return Err(self.err(
+                b.kind.span(),
+                "behaviour `ude_adaptive` needs `demons = [\"…\", …]`: the demons whose target \
+                 policies it follows",
+            ));
+        }
+        let threshold = match &b.threshold {
+            None => 0.2,
+            Some(v) if v.get_ref().is_finite() && *v.get_ref() >= 0.0 => *v.get_ref(),
+            Some(v) => {
+                return Err(self.err(
+                    v.span(),
+                    format!(
+                        "`threshold` = {} is not allowed: a UDE level, finite and ≥ 0",
+                        v.get_ref()
+                    ),
+                ));
+            }
+        };
+        let ticks = |key: &str, v: &Option<Spanned<i64>>, default: u64, min: i64| -> Result2<u64> {
+            match v {
+                None => Ok(default),
+                Some(v) if *v.get_ref() >= min => Ok(*v.get_ref() as u64),
+                Some(v) => Err(self.err(
+                    v.span(),
+                    format!(
+                        "`{key}` = {} is not allowed: it must be ≥ {min} ticks",
+                        v.get_ref()
+                    ),
+                )),
+            }
+        };
+        let bump = b
+            .bump
+            .iter()
+            .flatten()
+            .map(|c| self.channel(c, legend))
+            .collect::<Result2<Vec<_>>>()?;
+        let mut recover = Vec::new();
+        for p in b.recover.iter().flatten() {
+            let p = p.get_ref();
+            let n = *p.ticks.get_ref();
+            if n < 1 {
+                return Err(self.err(
+                    p.ticks.span(),
+                    format!("`ticks` = {n} is not allowed: a phase lasts at least 1 tick"),
+                ));
+            }
+            recover.push((self.action(&p.action, actions)?, n as u64));
+        }
+        Ok(super::adaptive::UdeAdaptive {
+            demons: Vec::new(),
+            actions: Vec::new(),
+            threshold,
+            steps: ticks("steps", &b.steps, 120, 1)?,
+            non_reactive_ticks: ticks("non_reactive_ticks", &b.non_reactive_ticks, 0, 0)?,
+            bump,
+            recover,
+        })
+    }
+
+    /// The demons of a `ude_adaptive` behaviour: each must exist, have a constant target
+    /// policy, and be monitored by UDE.
+    fn resolve_ude_adaptive(
+        &self,
+        raw: &RawScenario,
+        behaviour: &mut BehaviourSpec,
+        demons: &[DemonSpec],
+    ) -> Result2<()> {
+        let BehaviourSpec::UdeAdaptive(spec) = behaviour else {
+            return Ok(());
+        };
+        let names = raw
+            .behaviour
+            .as_ref()
+            .and_then(|b| b.get_ref().demons.as_ref())
+            .expect("a ude_adaptive behaviour names its demons");
+        for name in names {
+            let k = demons
+                .iter()
+                .position(|d| &d.name == name.get_ref())
+                .ok_or_else(|| {
+                    self.err(
+                        name.span(),
+                        format!("`{}` names no demon of this scenario", name.get_ref()),
+                    )
+                })?;
+            let TargetPolicy::Constant(a) = demons[k].question.policy else {
+                return Err(self.err(
+                    name.span(),
+                    format!(
+                        "demon `{}` needs a constant target policy (`policy = {{ constant = \
+                         \"…\" }}`): the adaptive behaviour follows it by taking its action",
+                        name.get_ref()
+                    ),
+                ));
+            };
+            if !demons[k].ude {
+                return Err(self.err(
+                    name.span(),
+                    format!(
+                        "demon `{}` is not monitored by UDE: set `ude = true` on it",
+                        name.get_ref()
+                    ),
+                ));
+            }
+            if spec.demons.contains(&k) {
+                return Err(self.err(
+                    name.span(),
+                    format!("demon `{}` is named twice", name.get_ref()),
+                ));
+            }
+            spec.demons.push(k);
+            spec.actions.push(a);
+        }
+        Ok(())
+    }
 }
 
 /// A run directory's `robot.json`: the legend and actions a log was recorded with.
@@ -2705,7 +3176,7 @@ pub struct RobotFile {
 }
 
 /// A random Gibbs policy with `k` N(0, 1) parameters over `n` state-action features.
-fn random_gibbs(n: usize, k: usize, seed: u64) -> GibbsPolicy {
+pub(super) fn random_gibbs(n: usize, k: usize, seed: u64) -> GibbsPolicy {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut idx = sample(&mut rng, n, k).into_vec();
     idx.sort_unstable();
@@ -2718,18 +3189,25 @@ fn random_gibbs(n: usize, k: usize, seed: u64) -> GibbsPolicy {
     }
 }
 
-/// Builds a Horde with `demons`; on error, the index of the demon at fault.
+/// Builds a Horde with `demons` over feature vectors with `active` active features (when that
+/// is fixed); on error, the index of the demon at fault.
 fn build_horde(
     demons: &[DemonSpec],
     n_features: usize,
     n_actions: usize,
+    active: Option<usize>,
 ) -> Result<Horde, (usize, HordeError)> {
     let mut horde = Horde::new(n_features, n_actions);
     for (k, d) in demons.iter().enumerate() {
         let id = horde
             .add(d.name.clone(), d.question.clone(), d.kind, &d.params)
             .map_err(|e| (k, e))?;
-        if d.rupee {
+        if d.rupee_scalar {
+            let beta_0 = (1.0 - d.params.lambda) * alpha_0(&d.params) / 20.0;
+            horde
+                .monitor_rupee_scalar(id, d.params.alpha.scaled(5.0), beta_0)
+                .map_err(|e| (k, e))?;
+        } else if d.rupee {
             let beta_0 = (1.0 - d.params.lambda) * alpha_0(&d.params) / 30.0;
             horde
                 .monitor_rupee(id, d.params.alpha.scaled(5.0), beta_0)
@@ -2737,11 +3215,22 @@ fn build_horde(
         }
         if d.ude {
             horde
-                .monitor_ude(id, (10.0 * alpha_0(&d.params)).min(1.0), 1e-3)
+                .monitor_ude(id, ude_beta_0(&d.params, active), 1e-3)
                 .map_err(|e| (k, e))?;
         }
     }
     Ok(horde)
+}
+
+/// UDE's averaging constant, `β₀ = 10α` (thesis §9.1) with `α` the demon's step size: `α₀`
+/// divided by the number of active features when the step size is normalised by it (and that
+/// number is fixed), else `α₀`; at most 1.
+fn ude_beta_0(p: &LearnerParams, active: Option<usize>) -> f64 {
+    let alpha = match (p.alpha, active) {
+        (StepSize::PerActiveFeature(a), Some(n)) if n > 0 => a / n as f64,
+        (StepSize::Constant(a) | StepSize::PerActiveFeature(a), _) => a,
+    };
+    (10.0 * alpha).min(1.0)
 }
 
 fn alpha_0(p: &LearnerParams) -> f64 {

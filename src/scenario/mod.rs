@@ -20,10 +20,14 @@ mod robots;
 mod runner;
 mod schema;
 
+mod adaptive;
+pub mod monitors;
+
 pub mod demo;
 pub mod log;
 pub mod report;
 
+pub use adaptive::UdeAdaptive;
 pub use behaviour::{Behaviour, BehaviourSpec, WallFollower};
 pub use camera::CameraRobot;
 pub use config::{

@@ -166,6 +166,12 @@ pub struct Summary {
     /// `[record] best_static`: the demon against its best static weights.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub best_static: Option<BestStatic>,
+    /// `[record] monitors_every`: the demons' RUPEE and UDE over the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub monitors: Option<super::monitors::MonitorSummary>,
+    /// `[checks.action_after_event]`: how often an action was chosen around an event.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action_event: Option<super::monitors::ActionEvent>,
 }
 
 /// What the runner knows about a finished run.
@@ -182,6 +188,10 @@ pub struct RunFacts {
     pub diverged: Vec<(String, DemonStatus)>,
     pub control: Option<super::control::ControlSummary>,
     pub best_static: Option<BestStatic>,
+    /// The monitors' summary and the results of their checks.
+    pub monitors: Option<(super::monitors::MonitorSummary, Vec<CheckResult>)>,
+    /// `[checks.action_after_event]`, measured and judged.
+    pub action_event: Option<(super::monitors::ActionEvent, CheckResult)>,
 }
 
 /// A demon's predictions against those of the best static weights for its returns, over the
@@ -490,6 +500,12 @@ pub fn write_reports(
         Some(ticks_per_second),
     );
     checks.extend(judge_control(scenario, facts.control.as_ref()));
+    if let Some((_, monitor_checks)) = &facts.monitors {
+        checks.extend(monitor_checks.iter().cloned());
+    }
+    if let Some((_, check)) = &facts.action_event {
+        checks.push(check.clone());
+    }
     let summary = Summary {
         scenario: scenario.name.clone(),
         scenario_file: scenario.origin.clone(),
@@ -529,6 +545,8 @@ pub fn write_reports(
         checks,
         control: facts.control.clone(),
         best_static: facts.best_static.clone(),
+        monitors: facts.monitors.as_ref().map(|m| m.0.clone()),
+        action_event: facts.action_event.as_ref().map(|a| a.0.clone()),
     };
     write_file(
         &out.join("summary.json"),

@@ -283,6 +283,13 @@ pub fn run_with_robot(
         None => None,
     };
     let mut events = scenario.events.iter().peekable();
+    let mut monitors = match &scenario.record.monitors {
+        Some(spec) => Some(super::monitors::MonitorRecorder::new(scenario, spec, out)?),
+        None => None,
+    };
+    // The actions taken, for `[checks.action_after_event]` and the UDE plot.
+    let mut actions_taken: Vec<usize> = Vec::new();
+    let keep_actions = scenario.checks.action_after_event.is_some();
     // The features and the series of the demon compared with its best static weights.
     let mut best_static = scenario.record.best_static.map(|k| {
         (
@@ -329,7 +336,18 @@ pub fn run_with_robot(
             ),
             _ => None,
         };
+        if let BehaviourSpec::UdeAdaptive(spec) = &scenario.behaviour {
+            let ude: Vec<f64> = spec
+                .demons
+                .iter()
+                .map(|&k| horde.ude(DemonId(k)).unwrap_or(0.0))
+                .collect();
+            behaviour.set_ude(&ude);
+        }
         let (a_t, mu_t) = behaviour.choose(t, &obs_t, greedy, &mut rng);
+        if keep_actions {
+            actions_taken.push(a_t);
+        }
         if let Some(stream) = &mut stream {
             stream.push((obs_t.values.clone(), a_t, mu_t));
         }
@@ -365,6 +383,9 @@ pub fn run_with_robot(
                 at: line_of(t + 1),
                 source,
             })?;
+        if let Some(m) = &mut monitors {
+            m.record(t + 1, scenario.control_period, &horde)?;
+        }
         let predictions_tp1 = horde.predictions();
         for (s, ema) in series.iter_mut().zip(&mut td_error) {
             let (z, gamma) =
@@ -456,6 +477,16 @@ pub fn run_with_robot(
     };
     let wall_seconds = started.elapsed().as_secs_f64();
     progress.finish();
+    let ms_per_tick = 1000.0 * wall_seconds / ticks.max(1) as f64;
+    let monitors = match monitors {
+        Some(m) => Some(m.finish(scenario, ms_per_tick, &actions_taken, out)?),
+        None => None,
+    };
+    let action_event = scenario
+        .checks
+        .action_after_event
+        .as_ref()
+        .map(|c| super::monitors::action_event(c, &actions_taken));
 
     let facts = report::RunFacts {
         ticks,
@@ -479,6 +510,8 @@ pub fn run_with_robot(
             .collect(),
         control,
         best_static,
+        monitors,
+        action_event,
     };
     let summary = report::write_reports(scenario, &series, &facts, out)?;
     Ok(RunOutcome {

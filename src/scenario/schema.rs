@@ -172,6 +172,18 @@ pub(crate) struct RawBehaviour {
     pub wall_follower: Option<Spanned<RawWallFollower>>,
     /// `greedy`: the control demon.
     pub demon: Option<Spanned<String>>,
+    /// `ude_adaptive`: the demons whose target policies it follows (thesis §9.2, Algorithm 2).
+    pub demons: Option<Vec<Spanned<String>>>,
+    /// `ude_adaptive`: follow the demon with the largest UDE when it is at least this.
+    pub threshold: Option<Spanned<f64>>,
+    /// `ude_adaptive`: how many consecutive steps one target policy is followed.
+    pub steps: Option<Spanned<i64>>,
+    /// `ude_adaptive`: for this many ticks first, the non-reactive behaviour (no UDE).
+    pub non_reactive_ticks: Option<Spanned<i64>>,
+    /// `ude_adaptive`: the bump channels: a reading ≥ 1 on any interrupts the policy followed.
+    pub bump: Option<Vec<Spanned<String>>>,
+    /// `ude_adaptive`: the fixed sequence after a bump (stop, reverse, turn away).
+    pub recover: Option<Vec<Spanned<RawPhase>>>,
 }
 
 /// One phase of a scripted behaviour.
@@ -254,6 +266,8 @@ pub(crate) struct RawLearner {
     pub lstd_epsilon: Option<Spanned<f64>>,
     pub rupee: Option<bool>,
     pub ude: Option<bool>,
+    /// Monitor with RUPEE_scalar instead of RUPEE_vec.
+    pub rupee_scalar: Option<bool>,
 }
 
 /// One `[[demons]]` entry.
@@ -274,6 +288,8 @@ pub(crate) struct RawDemon {
     pub lstd_epsilon: Option<Spanned<f64>>,
     pub rupee: Option<bool>,
     pub ude: Option<bool>,
+    /// Monitor with RUPEE_scalar instead of RUPEE_vec.
+    pub rupee_scalar: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -336,6 +352,10 @@ pub(crate) struct RawGenerator {
     pub include_bias: Option<bool>,
     /// `every_policy`: the constant-action target policies (default: every action).
     pub policies: Option<Vec<Spanned<String>>>,
+    /// `gibbs_policies`: how many random Gibbs target policies to draw.
+    pub policy_count: Option<Spanned<i64>>,
+    /// `gibbs_policies`: the N(0, 1) parameters of each policy (thesis §8.4.3: 50).
+    pub parameters: Option<Spanned<i64>>,
     pub learner: Option<Spanned<LearnerKind>>,
     pub alpha: Option<Spanned<f64>>,
     pub alpha_h: Option<Spanned<f64>>,
@@ -344,6 +364,8 @@ pub(crate) struct RawGenerator {
     pub lstd_epsilon: Option<Spanned<f64>>,
     pub rupee: Option<bool>,
     pub ude: Option<bool>,
+    /// Monitor with RUPEE_scalar instead of RUPEE_vec.
+    pub rupee_scalar: Option<bool>,
 }
 
 /// `[record]`.
@@ -366,6 +388,10 @@ pub(crate) struct RawRecord {
     /// A demon whose predictions are compared, after the run, with those of the best static
     /// weights for its returns (thesis Fig. 5.3): `best_static.png` and `summary.json`.
     pub best_static: Option<Spanned<String>>,
+    /// Record the demons' RUPEE and UDE every this many ticks into `monitors.csv`.
+    pub monitors_every: Option<Spanned<i64>>,
+    /// How many monitored demons get their own columns in `monitors.csv` (default 30).
+    pub monitors_shown: Option<Spanned<i64>>,
 }
 
 /// One `[[events]]` entry.
@@ -392,6 +418,45 @@ pub(crate) struct RawChecks {
     pub control_successes_at_least: Option<Spanned<i64>>,
     /// `[control_test]`: episodes of the behaviour that reach the goal.
     pub behaviour_successes_at_most: Option<Spanned<i64>>,
+    /// A monitor (RUPEE or UDE) falls, jumps at an event and falls again.
+    pub monitor_event: Option<Spanned<RawMonitorEvent>>,
+    /// An action is chosen more often just after an event than just before it.
+    pub action_after_event: Option<Spanned<RawActionEvent>>,
+}
+
+/// `[checks.monitor_event]`: how a recorded monitor behaves around an event (thesis §8.4.3:
+/// RUPEE falls, jumps when the weights are negated, and falls again).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMonitorEvent {
+    /// `rupee` or `ude`.
+    pub monitor: Spanned<String>,
+    /// `median` (default) or `mean` over the monitored demons, or one demon's name.
+    pub of: Option<Spanned<String>>,
+    /// The first event of this kind (default: the first event of the scenario).
+    pub event: Option<Spanned<String>>,
+    /// Ticks compared on each side of the event.
+    pub window: Spanned<i64>,
+    /// The level before the event is at most `1 − f` of the peak before it, and the level at
+    /// the end at most `1 − f` of the peak after it.
+    pub falls_by_at_least: Option<Spanned<f64>>,
+    /// The peak just after the event is at least `k` times the level just before it.
+    pub jumps_by_at_least: Option<Spanned<f64>>,
+}
+
+/// `[checks.action_after_event]`: the fraction of ticks choosing `action` in the `window`
+/// ticks after the event against the `window_before` ticks before it.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawActionEvent {
+    pub action: Spanned<String>,
+    /// The first event of this kind (default: the first event of the scenario).
+    pub event: Option<Spanned<String>>,
+    pub window: Spanned<i64>,
+    /// Ticks before the event compared (default `window`).
+    pub window_before: Option<Spanned<i64>>,
+    /// The fraction after is at least `k` times the fraction before.
+    pub ratio_at_least: Spanned<f64>,
 }
 
 /// `[render]`: pictures of a simulated run (snapshots, a video, camera frames).

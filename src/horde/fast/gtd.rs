@@ -1,5 +1,6 @@
-//! The GTD(λ) groups of the fast Horde, with optional RUPEE_vec (see the module doc of
-//! [`super`] for the derivation).
+//! The GTD(λ) groups of the fast Horde, with optional RUPEE_vec or RUPEE_scalar (see the module
+//! doc of [`super`] for the derivation). RUPEE_scalar keeps `ĥ` lazily as RUPEE_vec does, and
+//! its average of the scalar `ĥᵀ(δe) = δ c (ĥᵀê)` from the running product `êᵀĥ`: no `d̃`.
 
 use rayon::prelude::*;
 
@@ -31,8 +32,10 @@ pub(super) struct GtdKey {
     pub termination: Termination,
     pub lambda: f64,
     pub policy: TargetPolicy,
-    /// RUPEE_vec's `β₀` (its EMA weight is shared by the group), when monitored.
+    /// RUPEE's `β₀` (its EMA weight is shared by the group), when monitored.
     pub beta_0: Option<f64>,
+    /// RUPEE_scalar rather than RUPEE_vec.
+    pub scalar: bool,
 }
 
 /// How the trace moves to `e_{t+1}` this tick.
@@ -106,11 +109,14 @@ struct GtdBlock {
     kt: Vec<f64>,
     delta: Vec<f64>,
     rupee: Vec<f64>,
+    /// RUPEE_scalar's average of `ĥᵀ(δe)`.
+    scalar_average: Vec<f64>,
 }
 
 impl GtdBlock {
-    fn new(n: usize, width: usize, rupee: bool) -> Self {
-        let parts = if rupee { 4 } else { 2 };
+    /// A block of `parts` vectors per row: 2 (no RUPEE), 3 (RUPEE_scalar: `Ĥ`) or 4
+    /// (RUPEE_vec: `Ĥ` and `P`).
+    fn new(n: usize, width: usize, parts: usize) -> Self {
         let zeros = || vec![0.0; width];
         Self {
             width,
@@ -132,6 +138,7 @@ impl GtdBlock {
             kt: zeros(),
             delta: zeros(),
             rupee: zeros(),
+            scalar_average: zeros(),
         }
     }
 
@@ -145,7 +152,9 @@ impl GtdBlock {
     #[inline(always)]
     fn tick_kernel(&mut self, s: &Shared<'_>) {
         let w = self.width;
+        // RUPEE_vec keeps `Ĥ` and `P`; RUPEE_scalar only `Ĥ`.
         let rupee = self.parts == 4;
+        let h_hat_kept = self.parts >= 3;
         // Pass 1: w_tᵀx_{t+1}.
         let mut v_tp1 = [0.0f64; GTD_BLOCK];
         for (j, x_j) in s.x_tp1.iter() {
@@ -201,18 +210,35 @@ impl GtdBlock {
                 let alpha_hat = at(alpha_hat);
                 let a = alpha_hat * delta * s.c;
                 let k = alpha_hat * self.h_hat_x[i];
-                let b = s.beta * delta * s.c / s.sigma_new;
-                self.kt[i] +=
-                    b * self.rh[i] + a * self.ed[i] + a * b * s.q - k * self.dx[i] - k * b * s.ex_t;
-                self.rh[i] += a * s.q - k * s.ex_t;
-                self.ed[i] += b * s.q;
+                if rupee {
+                    let b = s.beta * delta * s.c / s.sigma_new;
+                    self.kt[i] += b * self.rh[i] + a * self.ed[i] + a * b * s.q
+                        - k * self.dx[i]
+                        - k * b * s.ex_t;
+                    self.rh[i] += a * s.q - k * s.ex_t;
+                    self.ed[i] += b * s.q;
+                    self.f[i] += b;
+                    self.rupee[i] = (s.sigma_new * self.kt[i]).abs().sqrt();
+                } else {
+                    // ĥ_{t+1}ᵀ e_t = c (ĥ_{t+1}ᵀ ê), then its unbiased EMA with δ.
+                    self.rh[i] += a * s.q - k * s.ex_t;
+                    let sample = delta * s.c * self.rh[i];
+                    let avg = &mut self.scalar_average[i];
+                    *avg = (1.0 - s.beta) * *avg + s.beta * sample;
+                    self.rupee[i] = avg.abs().sqrt();
+                }
                 self.g_hat[i] += a;
-                self.f[i] += b;
                 kappa_h_hat[i] = k;
-                self.rupee[i] = (s.sigma_new * self.kt[i]).abs().sqrt();
             }
             // Checked before a fold can spread a non-finite coefficient into the rows.
-            let coefficients = [self.d[i], self.g[i], self.g_hat[i], self.f[i], self.kt[i]];
+            let coefficients = [
+                self.d[i],
+                self.g[i],
+                self.g_hat[i],
+                self.f[i],
+                self.kt[i],
+                self.scalar_average[i],
+            ];
             if !coefficients.iter().all(|c| c.is_finite()) {
                 self.status[i] = DemonStatus::Diverged {
                     tick: s.tick,
@@ -227,7 +253,7 @@ impl GtdBlock {
             for (h, &k) in row[w..2 * w].iter_mut().zip(&kappa_h) {
                 *h = (f64::from(*h) - k * x_j) as f32;
             }
-            if rupee {
+            if h_hat_kept {
                 for (h, &k) in row[2 * w..3 * w].iter_mut().zip(&kappa_h_hat) {
                     *h = (f64::from(*h) - k * x_j) as f32;
                 }
@@ -248,10 +274,12 @@ impl GtdBlock {
                 fold_part(u, e_hat_j, &self.d, None);
                 let (h, rest) = rest.split_at_mut(w);
                 fold_part(h, e_hat_j, &self.g, Some(&mut r[..]));
-                if rupee {
+                if h_hat_kept {
                     let (h_hat, p) = rest.split_at_mut(w);
                     fold_part(h_hat, e_hat_j, &self.g_hat, Some(&mut rh[..]));
-                    fold_part(p, e_hat_j, &self.f, Some(&mut ed[..]));
+                    if rupee {
+                        fold_part(p, e_hat_j, &self.f, Some(&mut ed[..]));
+                    }
                 }
             }
             for c in [&mut self.d, &mut self.g, &mut self.g_hat, &mut self.f] {
@@ -297,7 +325,7 @@ impl GtdBlock {
                 &mut self.r,
                 &mut hx,
             );
-            if rupee {
+            if h_hat_kept {
                 let (h_hat, p) = rest.split_at_mut(w);
                 join_part(
                     h_hat,
@@ -310,17 +338,19 @@ impl GtdBlock {
                     &mut self.rh,
                     &mut h_hat_x[..],
                 );
-                join_part(
-                    p,
-                    &self.f,
-                    comp,
-                    inc,
-                    e_old,
-                    e_new,
-                    x_j,
-                    &mut self.ed,
-                    &mut dx,
-                );
+                if rupee {
+                    join_part(
+                        p,
+                        &self.f,
+                        comp,
+                        inc,
+                        e_old,
+                        e_new,
+                        x_j,
+                        &mut self.ed,
+                        &mut dx,
+                    );
+                }
             }
         }
         self.v.copy_from_slice(&v[..w]);
@@ -445,9 +475,13 @@ impl GtdGroup {
     /// Lays the queued demons out in blocks (before the first tick).
     fn lay_out(&mut self) {
         let n = self.e_hat.len();
-        let rupee = self.key.beta_0.is_some();
+        let parts = match (self.key.beta_0, self.key.scalar) {
+            (None, _) => 2,
+            (Some(_), true) => 3,
+            (Some(_), false) => 4,
+        };
         for chunk in std::mem::take(&mut self.pending).chunks(GTD_BLOCK) {
-            let mut block = GtdBlock::new(n, chunk.len(), rupee);
+            let mut block = GtdBlock::new(n, chunk.len(), parts);
             block.demons = chunk.to_vec();
             block.status = vec![DemonStatus::Learning; chunk.len()];
             self.blocks.push(block);
@@ -506,8 +540,10 @@ impl GtdGroup {
                 self.tau = (1.0 - beta_0) * self.tau + beta_0;
                 let beta = beta_0 / self.tau;
                 // β = 1 (the first average, or β₀ = 1) takes the sample whole: d̄ = δe, so
-                // d̃ restarts from zero with σ = 1.
-                if beta >= 1.0 {
+                // d̃ restarts from zero with σ = 1. RUPEE_scalar has no d̃ (σ stays 1).
+                if self.key.scalar {
+                    (beta, 1.0, false)
+                } else if beta >= 1.0 {
                     (beta, 1.0, true)
                 } else {
                     (beta, (1.0 - beta) * self.sigma, false)

@@ -139,7 +139,29 @@ impl FastHorde {
         kind: LearnerKind,
         params: &LearnerParams,
     ) -> Result<DemonId, HordeError> {
-        self.add_monitored(name, question, kind, params, None)
+        self.add_monitored(name, question, kind, params, None, false)
+    }
+
+    /// Adds a GTD(λ) demon monitored by RUPEE_scalar (thesis eq. 8.2) with LMS step size
+    /// `alpha_hat` and averaging constant `beta_0`, as [`RupeeScalar`](crate::horde::RupeeScalar)
+    /// computes it.
+    pub fn add_with_rupee_scalar(
+        &mut self,
+        name: impl Into<String>,
+        question: Question,
+        params: &LearnerParams,
+        alpha_hat: StepSize,
+        beta_0: f64,
+    ) -> Result<DemonId, HordeError> {
+        RupeeVec::new(0, alpha_hat, beta_0)?;
+        self.add_monitored(
+            name,
+            question,
+            LearnerKind::Gtd,
+            params,
+            Some((alpha_hat, beta_0)),
+            true,
+        )
     }
 
     /// Adds a GTD(λ) demon monitored by RUPEE_vec with LMS step size `alpha_hat` and averaging
@@ -159,6 +181,7 @@ impl FastHorde {
             LearnerKind::Gtd,
             params,
             Some((alpha_hat, beta_0)),
+            false,
         )
     }
 
@@ -169,6 +192,7 @@ impl FastHorde {
         kind: LearnerKind,
         params: &LearnerParams,
         rupee: Option<(StepSize, f64)>,
+        scalar: bool,
     ) -> Result<DemonId, HordeError> {
         let name = name.into();
         let invalid = |message: &str| HordeError::InvalidDemon {
@@ -244,6 +268,7 @@ impl FastHorde {
                     lambda: checked.lambda(),
                     policy: question.policy,
                     beta_0: rupee.map(|(_, beta_0)| beta_0),
+                    scalar: rupee.is_some() && scalar,
                 };
                 let group = match self.gtd.iter().position(|g| g.key == key) {
                     Some(g) => g,
@@ -431,7 +456,7 @@ impl FastHorde {
             .collect()
     }
 
-    /// A demon's RUPEE_vec estimate, when monitored.
+    /// A demon's RUPEE estimate (RUPEE_vec or RUPEE_scalar, as it was added), when monitored.
     pub fn rupee(&self, id: DemonId) -> Option<f64> {
         match self.slots[id.0].place {
             Place::Td { .. } | Place::Gq { .. } => None,

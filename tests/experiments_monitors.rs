@@ -1,0 +1,186 @@
+//! The thesis's experiments on the demons' own monitors, run as a user runs them (the `horde`
+//! binary on the `-ci` scenarios) and judged on what each run recorded:
+//!
+//! - RUPEE at scale (thesis §8.4.2–8.4.3, Figs. 8.4–8.5): off-policy GTD(λ) demons about random
+//!   Gibbs policies, each monitored by RUPEE_vec; every weight is negated half way, and the median
+//!   RUPEE falls, jumps at the negation and falls again;
+//! - UDE and adaptive behaviour (§9.2, Algorithm 2, Figs. 9.5–9.6): a load is put on the
+//!   simulated Create, the rotation demon's UDE jumps, and the adaptive behaviour rotates more.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs `scenarios/NAME.toml` into `out` and returns its exit code and output.
+fn run(name: &str, out: &Path) -> (i32, String) {
+    let o: Output = Command::new(env!("CARGO_BIN_EXE_horde"))
+        .args([
+            "run",
+            root()
+                .join(format!("scenarios/{name}.toml"))
+                .to_str()
+                .unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(root())
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("the horde binary runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (o.status.code().expect("an exit code"), text)
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// `monitors.csv`: its header and its rows of numbers (empty cells as NaN).
+fn monitors(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("monitors.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+/// The mean of `column` over the rows whose tick lies in `ticks`.
+fn mean_over(rows: &[Vec<f64>], column: usize, ticks: std::ops::Range<f64>) -> f64 {
+    let v: Vec<f64> = rows
+        .iter()
+        .filter(|r| ticks.contains(&r[0]) && r[column].is_finite())
+        .map(|r| r[column])
+        .collect();
+    assert!(!v.is_empty(), "no rows in {ticks:?}");
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// Thesis §8.4.3 (Fig. 8.5) with §8.4.2's reset (Fig. 8.4): the median RUPEE over 300 GTD(λ)
+/// demons about 30 Gibbs policies falls during the first ten minutes, jumps when every weight is
+/// negated, and falls again. Measured here on `monitors.csv` itself (not only on the scenario's
+/// own check): the mean over the minute before the negation is at most 70 % of the early peak,
+/// the peak in the minute after is at least twice it, and the last minute is below that peak.
+#[test]
+fn rupee_falls_jumps_when_the_weights_are_negated_and_falls_again() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rupee-scale-ci");
+    let (code, text) = run("rupee-scale-ci", &out);
+    println!("{text}");
+    let s = summary(&out);
+    assert_eq!(code, 0, "{text}\n{:#}", s["checks"]);
+    assert_eq!(s["demons"], 300);
+    assert_eq!(s["fast_demons"], 300, "every GTD(λ) + RUPEE demon on the fast path");
+    assert_eq!(s["diverged"], 0);
+    assert_eq!(s["monitors"]["rupee_demons"], 300);
+    println!("monitors: {:#}", s["monitors"]);
+
+    let (header, rows) = monitors(&out);
+    assert_eq!(&header[..3], ["tick", "time", "rupee_median"]);
+    assert_eq!(header.iter().filter(|h| h.starts_with("rupee:")).count(), 30);
+    assert_eq!(rows.len(), 12000 / 20);
+    let median = 2;
+    let peak_before = rows
+        .iter()
+        .filter(|r| r[0] <= 5400.0)
+        .map(|r| r[median])
+        .fold(f64::MIN, f64::max);
+    let before = mean_over(&rows, median, 5401.0..6001.0);
+    let peak_after = rows
+        .iter()
+        .filter(|r| r[0] > 6000.0 && r[0] <= 6600.0)
+        .map(|r| r[median])
+        .fold(f64::MIN, f64::max);
+    let end = mean_over(&rows, median, 11401.0..12001.0);
+    println!(
+        "median RUPEE: early peak {peak_before:.4}, before the negation {before:.4}, just after \
+         {peak_after:.4}, at the end {end:.4}"
+    );
+    assert!(before <= 0.7 * peak_before, "RUPEE did not fall");
+    assert!(peak_after >= 2.0 * before, "RUPEE did not jump");
+    assert!(end <= 0.7 * peak_after, "RUPEE did not fall again");
+    // The run's own numbers agree with these.
+    let event = &s["monitors"]["event"];
+    assert!((event["before"].as_f64().unwrap() - before).abs() <= 1e-9 * before.abs().max(1.0));
+    assert!(out.join("rupee.png").is_file());
+}
+
+/// Thesis §9.2 (Figs. 9.5–9.6): on the simulated Create the rotation demon's UDE jumps when the
+/// 5 lb load goes in (its peak in the window after the load at least twice its mean in the window
+/// before), and the adaptive behaviour of Algorithm 2 rotates more in the window after the load
+/// than in the one before (at least 1.5 times as many ticks).
+#[test]
+fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("ude-behaviour-ci");
+    let (code, text) = run("ude-behaviour-ci", &out);
+    println!("{text}");
+    let s = summary(&out);
+    assert_eq!(code, 0, "{text}\n{:#}", s["checks"]);
+    assert_eq!(s["robot"], "create");
+    assert_eq!(s["diverged"], 0);
+    println!("monitors: {:#}\naction: {:#}", s["monitors"], s["action_event"]);
+
+    let (header, rows) = monitors(&out);
+    let rotate = header.iter().position(|h| h == "ude:rotate").unwrap();
+    let load = s["action_event"]["event_tick"].as_f64().unwrap();
+    let window = s["action_event"]["window"].as_f64().unwrap();
+    let before = mean_over(&rows, rotate, load - window + 1.0..load + 1.0);
+    let peak_after = rows
+        .iter()
+        .filter(|r| r[0] > load && r[0] <= load + window)
+        .map(|r| r[rotate])
+        .fold(f64::MIN, f64::max);
+    println!("rotation demon's UDE: {before:.3} before the load, peak {peak_after:.3} after");
+    assert!(peak_after >= 2.0 * before, "the UDE did not jump");
+
+    // The fraction of ticks rotating, from the log's actions.
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    let mut lines = log.lines();
+    let action = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|h| h == "action")
+        .unwrap();
+    let actions: Vec<String> = lines
+        .map(|l| l.split(',').nth(action).unwrap().to_owned())
+        .collect();
+    let fraction = |range: std::ops::Range<usize>| {
+        let n = range.len() as f64;
+        actions[range]
+            .iter()
+            .filter(|a| a.as_str() == "rotate_left")
+            .count() as f64
+            / n
+    };
+    let (load, window) = (load as usize, window as usize);
+    let (f_before, f_after) = (
+        fraction(load - window..load),
+        fraction(load..load + window),
+    );
+    println!("rotating: {f_before:.3} of the ticks before the load, {f_after:.3} after");
+    assert!(
+        f_after >= 1.5 * f_before.max(1.0 / window as f64),
+        "the behaviour did not rotate more after the load"
+    );
+    assert!((s["action_event"]["fraction_after"].as_f64().unwrap() - f_after).abs() < 1e-12);
+    assert!(out.join("ude.png").is_file());
+}
