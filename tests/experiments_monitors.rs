@@ -74,7 +74,7 @@ fn mean_over(rows: &[Vec<f64>], column: usize, ticks: std::ops::Range<f64>) -> f
 }
 
 /// Thesis §8.4.3 (Fig. 8.5) with §8.4.2's reset (Fig. 8.4): the median RUPEE over 300 GTD(λ)
-/// demons about 30 Gibbs policies falls during the first ten minutes, jumps when every weight is
+/// demons about 30 Gibbs policies falls during the first five minutes, jumps when every weight is
 /// negated, and falls again. Measured here on `monitors.csv` itself (not only on the scenario's
 /// own check): the mean over the minute before the negation is at most 70 % of the early peak,
 /// the peak in the minute after is at least twice it, and the last minute is below that peak.
@@ -95,20 +95,26 @@ fn rupee_falls_jumps_when_the_weights_are_negated_and_falls_again() {
     let (header, rows) = monitors(&out);
     assert_eq!(&header[..3], ["tick", "time", "rupee_median"]);
     assert_eq!(header.iter().filter(|h| h.starts_with("rupee:")).count(), 30);
-    assert_eq!(rows.len(), 12000 / 20);
+    let ticks = s["ticks"].as_f64().unwrap();
+    assert_eq!(rows.len() as f64, ticks / 20.0);
+    let event = &s["monitors"]["event"];
+    let (e, w) = (
+        event["event_tick"].as_f64().unwrap(),
+        event["window"].as_f64().unwrap(),
+    );
     let median = 2;
     let peak_before = rows
         .iter()
-        .filter(|r| r[0] <= 5400.0)
+        .filter(|r| r[0] <= e - w)
         .map(|r| r[median])
         .fold(f64::MIN, f64::max);
-    let before = mean_over(&rows, median, 5401.0..6001.0);
+    let before = mean_over(&rows, median, e - w + 1.0..e + 1.0);
     let peak_after = rows
         .iter()
-        .filter(|r| r[0] > 6000.0 && r[0] <= 6600.0)
+        .filter(|r| r[0] > e && r[0] <= e + w)
         .map(|r| r[median])
         .fold(f64::MIN, f64::max);
-    let end = mean_over(&rows, median, 11401.0..12001.0);
+    let end = mean_over(&rows, median, ticks - w + 1.0..ticks + 1.0);
     println!(
         "median RUPEE: early peak {peak_before:.4}, before the negation {before:.4}, just after \
          {peak_after:.4}, at the end {end:.4}"
@@ -117,15 +123,14 @@ fn rupee_falls_jumps_when_the_weights_are_negated_and_falls_again() {
     assert!(peak_after >= 2.0 * before, "RUPEE did not jump");
     assert!(end <= 0.7 * peak_after, "RUPEE did not fall again");
     // The run's own numbers agree with these.
-    let event = &s["monitors"]["event"];
     assert!((event["before"].as_f64().unwrap() - before).abs() <= 1e-9 * before.abs().max(1.0));
     assert!(out.join("rupee.png").is_file());
 }
 
 /// Thesis §9.2 (Figs. 9.5–9.6): on the simulated Create the rotation demon's UDE jumps when the
-/// 5 lb load goes in (its peak in the window after the load at least twice its mean in the window
-/// before), and the adaptive behaviour of Algorithm 2 rotates more in the window after the load
-/// than in the one before (at least 1.5 times as many ticks).
+/// 5 lb load goes in (its peak in the minute after the load at least twice its mean in the minute
+/// before), and the adaptive behaviour of Algorithm 2 rotates more in the 24 s after the load
+/// than in the minute before (at least 1.5 times as large a fraction of the ticks).
 #[test]
 fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
     let tmp = tempfile::tempdir().unwrap();
@@ -140,8 +145,8 @@ fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
 
     let (header, rows) = monitors(&out);
     let rotate = header.iter().position(|h| h == "ude:rotate").unwrap();
-    let load = s["action_event"]["event_tick"].as_f64().unwrap();
-    let window = s["action_event"]["window"].as_f64().unwrap();
+    let load = s["monitors"]["event"]["event_tick"].as_f64().unwrap();
+    let window = s["monitors"]["event"]["window"].as_f64().unwrap();
     let before = mean_over(&rows, rotate, load - window + 1.0..load + 1.0);
     let peak_after = rows
         .iter()
@@ -171,16 +176,68 @@ fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
             .count() as f64
             / n
     };
-    let (load, window) = (load as usize, window as usize);
-    let (f_before, f_after) = (
-        fraction(load - window..load),
-        fraction(load..load + window),
+    let a = &s["action_event"];
+    let (window, before) = (
+        a["window"].as_u64().unwrap() as usize,
+        a["window_before"].as_u64().unwrap() as usize,
     );
-    println!("rotating: {f_before:.3} of the ticks before the load, {f_after:.3} after");
+    let load = load as usize;
+    let (f_before, f_after) = (fraction(load - before..load), fraction(load..load + window));
+    println!(
+        "rotating: {f_before:.3} of the {before} ticks before the load, {f_after:.3} of the \
+         {window} after"
+    );
     assert!(
-        f_after >= 1.5 * f_before.max(1.0 / window as f64),
+        f_after >= 1.5 * f_before.max(1.0 / before as f64),
         "the behaviour did not rotate more after the load"
     );
     assert!((s["action_event"]["fraction_after"].as_f64().unwrap() - f_after).abs() < 1e-12);
     assert!(out.join("ude.png").is_file());
+}
+
+/// The new keys are checked like every other: a bad value is refused with exit code 2 and a
+/// `file:line:col` message naming it and what is allowed, before anything is written.
+#[test]
+fn bad_monitor_behaviour_and_generator_keys_are_refused_with_their_position() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(root().join("scenarios/ude-behaviour-ci.toml")).unwrap();
+    let rupee = std::fs::read_to_string(root().join("scenarios/rupee-scale-ci.toml")).unwrap();
+    let cases = [
+        (&base, "monitor = \"ude\"", "monitor = \"rmse\"", "`rupee`, `ude`"),
+        (&base, "of = \"rotate\"", "of = \"spin\"", "`median`, `mean`"),
+        (
+            &base,
+            "monitor = \"ude\"",
+            "monitor = \"ude\"\nevent = \"lamp_off\"",
+            "schedules no `lamp_off`",
+        ),
+        (&base, "threshold = 0.2", "threshold = -1.0", "finite and ≥ 0"),
+        (
+            &base,
+            "name = \"rotate\"\ncumulant = { channel = \"BatteryCurrent\" }\npolicy = { constant = \"rotate_left\" }",
+            "name = \"rotate\"\ncumulant = { channel = \"BatteryCurrent\" }",
+            "constant target policy",
+        ),
+        (&base, "monitors_every = 10 ", "monitors_every = 0 ", "≥ 1"),
+        (&base, "window = 800", "window = 0", "at least 1 tick"),
+        (&rupee, "count = 300", "count = 999999", "distinct combinations"),
+        (&rupee, "parameters = 50", "parameters = 0", "features × actions"),
+    ];
+    for (k, (text, from, to, allowed)) in cases.into_iter().enumerate() {
+        assert!(text.contains(from), "case {k}: `{from}` is in the scenario");
+        let path = tmp.path().join(format!("case-{k}.toml"));
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let out = tmp.path().join(format!("out-{k}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_horde"))
+            .args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .env_remove("RUST_LOG")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
+        let position = format!("case-{k}.toml:");
+        assert!(err.contains(&position), "case {k}: {err}");
+        assert!(err.contains(allowed), "case {k}: {err}");
+        assert!(!out.exists(), "case {k}: nothing is written");
+    }
 }

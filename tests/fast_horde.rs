@@ -417,6 +417,82 @@ fn fast_gtd_and_rupee_match_the_reference_learners() {
     assert!(monitored.iter().all(|id| rupee.scale[id.0] > 0.0));
 }
 
+/// RUPEE_scalar (thesis eq. 8.2) on the fast path, against [`RupeeScalar`] on the reference
+/// learners: GTD(λ) demons on constant and Gibbs targets, with constant, event and soft
+/// terminations, every one monitored.
+#[test]
+fn fast_rupee_scalar_matches_the_reference() {
+    use horde_twin::horde::{GibbsPolicy, RupeeScalar, TargetPolicy};
+    const ACTIONS: usize = 3;
+    let ticks = stream(22, 4000);
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let actions: Vec<usize> = (0..ticks.len())
+        .map(|_| rng.random_range(0..ACTIONS))
+        .collect();
+    let mut theta: Vec<(usize, f64)> = (0..50)
+        .map(|_| {
+            (
+                rng.random_range(0..N * ACTIONS),
+                rng.random_range(-1.0..1.0),
+            )
+        })
+        .collect();
+    theta.sort_by_key(|p| p.0);
+    theta.dedup_by_key(|p| p.0);
+    let policies = [
+        TargetPolicy::Constant(1),
+        TargetPolicy::Gibbs(GibbsPolicy {
+            theta: SparseVec::from_pairs(N * ACTIONS, theta).unwrap(),
+        }),
+        TargetPolicy::Behaviour,
+    ];
+    let mut fast = FastHorde::new(N, ACTIONS);
+    let mut reference = DemonSet::new(N, ACTIONS);
+    for (k, (name, q, lambda, alpha_0)) in questions().into_iter().enumerate() {
+        let q = Question {
+            policy: policies[k % policies.len()].clone(),
+            ..q
+        };
+        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda)
+            .with_alpha_h(StepSize::PerActiveFeature(alpha_0 / 10.0));
+        // β₀ = 1 on some: the first average takes its sample whole every tick.
+        let beta_0 = if k % 5 == 4 { 1.0 } else { 0.01 };
+        let alpha_hat = StepSize::PerActiveFeature(5.0 * alpha_0);
+        fast.add_with_rupee_scalar(name.clone(), q.clone(), &params, alpha_hat, beta_0)
+            .unwrap();
+        let r = reference.add(name, q, LearnerKind::Gtd, &params).unwrap();
+        reference
+            .monitor_rupee_scalar(r, RupeeScalar::new(N, alpha_hat, beta_0).unwrap())
+            .unwrap();
+    }
+    let mut agreement = Agreement::default();
+    let mut rupee = Agreement::default();
+    for (t, w) in ticks.windows(2).enumerate() {
+        let s = Step {
+            a_t: actions[t],
+            mu_t: 1.0 / ACTIONS as f64,
+            ..step(&w[0], &w[1])
+        };
+        fast.step(&s).unwrap();
+        reference.step(&s).unwrap();
+        agreement.record(&fast.predictions(), &reference.predictions());
+        if t > 100 {
+            let squares = |r: Option<f64>| r.map_or(0.0, |r| r * r);
+            let f: Vec<f64> = (0..fast.len())
+                .map(|k| squares(fast.rupee(DemonId(k))))
+                .collect();
+            let r: Vec<f64> = (0..fast.len())
+                .map(|k| squares(reference.demon(DemonId(k)).rupee()))
+                .collect();
+            rupee.record(&f, &r);
+        }
+    }
+    assert_none_diverged(&fast, &reference);
+    agreement.check(&format!("{} GTD(λ) demons, 4000 ticks", fast.len()), &fast);
+    rupee.check("their RUPEE_scalar², ticks 100 on", &fast);
+    assert!((0..fast.len()).all(|k| rupee.scale[k] > 0.0));
+}
+
 /// GQ(λ) demons on state-action features: constant-action targets (ρ = 0 whenever another action
 /// is taken, so the trace restarts often) and a Gibbs target, with event and soft terminations.
 #[test]

@@ -511,10 +511,19 @@ impl MonitorRecorder {
                     label: format!("threshold {}", a.threshold),
                 });
             }
-            let top = top_of(&curves);
+            // UDE starts huge (|δ| / ε before the variance is known): the axis is scaled to
+            // what follows the first tenth of the run.
+            let warm = 0.1 * seconds(scenario.ticks);
+            let top = curves
+                .iter()
+                .flat_map(|c| c.points.iter().filter(|p| p.0 >= warm).map(|p| p.1))
+                .filter(|v| v.is_finite())
+                .fold(0.0_f64, f64::max)
+                .max(1e-9)
+                * 1.1;
             curves.extend(markers(top));
             let mut panels = vec![Panel {
-                title: format!("{}: unexpected demon error (UDE)", scenario.name),
+                title: format!("{}: each demon's UDE (after a tenth of the run)", scenario.name),
                 x_label: "time (s)",
                 y_label: "UDE",
                 curves,
@@ -540,11 +549,14 @@ impl MonitorRecorder {
                     points,
                     color: PALETTE[0],
                     width: 2,
-                    label: format!("fraction of ticks choosing {}", c.action_name),
+                    label: c.action_name.clone(),
                 }];
                 curves.extend(markers(1.0));
                 panels.push(Panel {
-                    title: format!("how often the behaviour chose {}", c.action_name),
+                    title: format!(
+                        "the fraction of each {}-tick interval that chose {}",
+                        self.every, c.action_name
+                    ),
                     x_label: "time (s)",
                     y_label: "fraction",
                     curves,
