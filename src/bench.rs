@@ -24,8 +24,7 @@ use crate::horde::fast::FastHorde;
 use crate::horde::features::{self, ChannelRange, FeatureFunction};
 use crate::horde::{
     Cumulant, DemonSet, GibbsPolicy, HordeError, LearnerKind, LearnerParams, Question, RupeeScalar,
-    RupeeVec,
-    SparseVec, Step, StepSize, TargetPolicy, Termination,
+    RupeeVec, SparseVec, Step, StepSize, TargetPolicy, Termination,
 };
 
 /// The four nexting time scales (0.1, 0.5, 2 and 8 s at 10 Hz).
@@ -205,9 +204,7 @@ impl BenchHorde {
         match workload {
             Workload::NextingTd => Self::nexting(implementation, demons, n),
             Workload::GibbsGtdRupee => Self::gibbs_monitored(implementation, demons, n, false),
-            Workload::GibbsGtdRupeeScalar => {
-                Self::gibbs_monitored(implementation, demons, n, true)
-            }
+            Workload::GibbsGtdRupeeScalar => Self::gibbs_monitored(implementation, demons, n, true),
         }
     }
 

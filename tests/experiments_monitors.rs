@@ -87,14 +87,20 @@ fn rupee_falls_jumps_when_the_weights_are_negated_and_falls_again() {
     let s = summary(&out);
     assert_eq!(code, 0, "{text}\n{:#}", s["checks"]);
     assert_eq!(s["demons"], 300);
-    assert_eq!(s["fast_demons"], 300, "every GTD(λ) + RUPEE demon on the fast path");
+    assert_eq!(
+        s["fast_demons"], 300,
+        "every GTD(λ) + RUPEE demon on the fast path"
+    );
     assert_eq!(s["diverged"], 0);
     assert_eq!(s["monitors"]["rupee_demons"], 300);
     println!("monitors: {:#}", s["monitors"]);
 
     let (header, rows) = monitors(&out);
     assert_eq!(&header[..3], ["tick", "time", "rupee_median"]);
-    assert_eq!(header.iter().filter(|h| h.starts_with("rupee:")).count(), 30);
+    assert_eq!(
+        header.iter().filter(|h| h.starts_with("rupee:")).count(),
+        30
+    );
     let ticks = s["ticks"].as_f64().unwrap();
     assert_eq!(rows.len() as f64, ticks / 20.0);
     let event = &s["monitors"]["event"];
@@ -141,7 +147,10 @@ fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
     assert_eq!(code, 0, "{text}\n{:#}", s["checks"]);
     assert_eq!(s["robot"], "create");
     assert_eq!(s["diverged"], 0);
-    println!("monitors: {:#}\naction: {:#}", s["monitors"], s["action_event"]);
+    println!(
+        "monitors: {:#}\naction: {:#}",
+        s["monitors"], s["action_event"]
+    );
 
     let (header, rows) = monitors(&out);
     let rotate = header.iter().position(|h| h == "ude:rotate").unwrap();
@@ -203,15 +212,30 @@ fn bad_monitor_behaviour_and_generator_keys_are_refused_with_their_position() {
     let base = std::fs::read_to_string(root().join("scenarios/ude-behaviour-ci.toml")).unwrap();
     let rupee = std::fs::read_to_string(root().join("scenarios/rupee-scale-ci.toml")).unwrap();
     let cases = [
-        (&base, "monitor = \"ude\"", "monitor = \"rmse\"", "`rupee`, `ude`"),
-        (&base, "of = \"rotate\"", "of = \"spin\"", "`median`, `mean`"),
+        (
+            &base,
+            "monitor = \"ude\"",
+            "monitor = \"rmse\"",
+            "`rupee`, `ude`",
+        ),
+        (
+            &base,
+            "of = \"rotate\"",
+            "of = \"spin\"",
+            "`median`, `mean`",
+        ),
         (
             &base,
             "monitor = \"ude\"",
             "monitor = \"ude\"\nevent = \"lamp_off\"",
             "schedules no `lamp_off`",
         ),
-        (&base, "threshold = 0.2", "threshold = -1.0", "finite and ≥ 0"),
+        (
+            &base,
+            "threshold = 0.2",
+            "threshold = -1.0",
+            "finite and ≥ 0",
+        ),
         (
             &base,
             "name = \"rotate\"\ncumulant = { channel = \"BatteryCurrent\" }\npolicy = { constant = \"rotate_left\" }",
@@ -220,8 +244,18 @@ fn bad_monitor_behaviour_and_generator_keys_are_refused_with_their_position() {
         ),
         (&base, "monitors_every = 10 ", "monitors_every = 0 ", "≥ 1"),
         (&base, "window = 800", "window = 0", "at least 1 tick"),
-        (&rupee, "count = 300", "count = 999999", "distinct combinations"),
-        (&rupee, "parameters = 50", "parameters = 0", "features × actions"),
+        (
+            &rupee,
+            "count = 300",
+            "count = 999999",
+            "distinct combinations",
+        ),
+        (
+            &rupee,
+            "parameters = 50",
+            "parameters = 0",
+            "features × actions",
+        ),
     ];
     for (k, (text, from, to, allowed)) in cases.into_iter().enumerate() {
         assert!(text.contains(from), "case {k}: `{from}` is in the scenario");
@@ -229,7 +263,12 @@ fn bad_monitor_behaviour_and_generator_keys_are_refused_with_their_position() {
         std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
         let out = tmp.path().join(format!("out-{k}"));
         let o = Command::new(env!("CARGO_BIN_EXE_horde"))
-            .args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .args([
+                "run",
+                path.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
             .env_remove("RUST_LOG")
             .output()
             .unwrap();

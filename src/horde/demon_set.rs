@@ -21,7 +21,8 @@ use rayon::prelude::*;
 use super::learners::greedy_probabilities;
 use super::{
     CheckedParams, Cumulant, DemonId, HordeError, Learner, LearnerKind, LearnerParams, Question,
-    RupeeScalar, RupeeVec, Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy, Transition, Ude,
+    RupeeScalar, RupeeVec, Signals, SparseVec, SparseVecRef, StateActionLayout, TargetPolicy,
+    Transition, Ude,
 };
 
 /// Why a demon stopped learning.

@@ -1572,7 +1572,10 @@ impl<'a> Validator<'a> {
             ("bump", first(&b.bump)),
             (
                 "recover",
-                b.recover.as_ref().and_then(|a| a.first()).map(Spanned::span),
+                b.recover
+                    .as_ref()
+                    .and_then(|a| a.first())
+                    .map(Spanned::span),
             ),
             ("action", b.action.as_ref().map(Spanned::span)),
             ("persistence", b.persistence.as_ref().map(Spanned::span)),
@@ -2819,7 +2822,9 @@ impl Validator<'_> {
         let n = ctx.n_features * ctx.actions.len().max(1);
         let policy_count = within(
             "policy_count",
-            g.policy_count.as_ref().ok_or_else(|| needs("policy_count"))?,
+            g.policy_count
+                .as_ref()
+                .ok_or_else(|| needs("policy_count"))?,
             100_000,
             "random policies",
         )?;
@@ -2987,7 +2992,9 @@ impl Validator<'_> {
                 } else {
                     Err(self.err(
                         v.span(),
-                        format!("`jumps_by_at_least` = {x} is not allowed: it must be finite and > 0"),
+                        format!(
+                            "`jumps_by_at_least` = {x} is not allowed: it must be finite and > 0"
+                        ),
                     ))
                 }
             };

@@ -266,8 +266,11 @@ impl MonitorRecorder {
 
     fn levels(&mut self, ids: &[usize], value: impl Fn(usize) -> Option<f64>) -> [Option<f64>; 2] {
         self.scratch.clear();
-        self.scratch
-            .extend(ids.iter().filter_map(|&k| value(k)).filter(|v| v.is_finite()));
+        self.scratch.extend(
+            ids.iter()
+                .filter_map(|&k| value(k))
+                .filter(|v| v.is_finite()),
+        );
         let mean = (!self.scratch.is_empty())
             .then(|| self.scratch.iter().sum::<f64>() / self.scratch.len() as f64);
         [median(&mut self.scratch), mean]
@@ -523,7 +526,10 @@ impl MonitorRecorder {
                 * 1.1;
             curves.extend(markers(top));
             let mut panels = vec![Panel {
-                title: format!("{}: each demon's UDE (after a tenth of the run)", scenario.name),
+                title: format!(
+                    "{}: each demon's UDE (after a tenth of the run)",
+                    scenario.name
+                ),
                 x_label: "time (s)",
                 y_label: "UDE",
                 curves,
@@ -583,11 +589,7 @@ fn measure_event(series: &[(u64, f64)], c: &MonitorEventCheck, ticks: u64) -> Mo
     let e = c.event_tick;
     let w = c.window;
     let mean_of = |f: &dyn Fn(u64) -> bool| {
-        let v: Vec<f64> = series
-            .iter()
-            .filter(|(t, _)| f(*t))
-            .map(|p| p.1)
-            .collect();
+        let v: Vec<f64> = series.iter().filter(|(t, _)| f(*t)).map(|p| p.1).collect();
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     };
     let max_of = |f: &dyn Fn(u64) -> bool| {
@@ -760,7 +762,7 @@ mod tests {
         };
         let actions = [0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 2, 2, 2, 0, 0];
         let (m, result) = action_event(&c, &actions);
-        assert_eq!(m.fraction_before, 0.0);
+        assert_eq!(m.fraction_before, 0.2);
         assert_eq!(m.fraction_after, 0.8);
         assert_eq!(m.ratio, 4.0);
         assert_eq!((m.longest_run_before, m.longest_run_after), (1, 4));
