@@ -172,6 +172,9 @@ pub struct ActionEvent {
     pub longest_run_after: usize,
 }
 
+/// Picks one monitor's values of the shown demons out of a row.
+type RowValues = fn(&Row) -> &[f64];
+
 /// One row of `monitors.csv`.
 #[derive(Clone, Debug)]
 struct Row {
@@ -278,7 +281,7 @@ impl MonitorRecorder {
 
     /// After the update of tick `tick − 1`: a row when `tick` is a multiple of `every`.
     pub fn record(&mut self, tick: u64, period: f64, horde: &Horde) -> Result<(), RunError> {
-        if tick % self.every != 0 {
+        if !tick.is_multiple_of(self.every) {
             return Ok(());
         }
         let rupee = |k: usize| horde.rupee(DemonId(k));
@@ -329,7 +332,7 @@ impl MonitorRecorder {
 
     /// The value `check` follows in each row, with the row's tick.
     fn series(&self, monitor: MonitorKind, of: &MonitorOf) -> Vec<(u64, f64)> {
-        let (shown, pick): (&[usize], fn(&Row) -> &[f64]) = match monitor {
+        let (shown, pick): (&[usize], RowValues) = match monitor {
             MonitorKind::Rupee => (&self.shown_rupee, |r| &r.rupee),
             MonitorKind::Ude => (&self.shown_ude, |r| &r.ude),
         };
