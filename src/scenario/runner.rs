@@ -288,6 +288,13 @@ pub fn run_with_robot(
         None => None,
     };
     let mut events = scenario.events.iter().peekable();
+    let mut monitors = match &scenario.record.monitors {
+        Some(spec) => Some(super::monitors::MonitorRecorder::new(scenario, spec, out)?),
+        None => None,
+    };
+    // The actions taken, for `[checks.action_after_event]` and the UDE plot.
+    let mut actions_taken: Vec<usize> = Vec::new();
+    let keep_actions = scenario.checks.action_after_event.is_some();
     // The features and the series of the demon compared with its best static weights.
     let mut best_static = scenario.record.best_static.map(|k| {
         (
@@ -336,11 +343,22 @@ pub fn run_with_robot(
             ),
             _ => None,
         };
+        if let BehaviourSpec::UdeAdaptive(spec) = &scenario.behaviour {
+            let ude: Vec<f64> = spec
+                .demons
+                .iter()
+                .map(|&k| horde.ude(DemonId(k)).unwrap_or(0.0))
+                .collect();
+            behaviour.set_ude(&ude);
+        }
         let excursion = excursions
             .as_mut()
             .and_then(|e| e.choose(t, &obs_t, &predictions, &mut rng));
         let (a_t, mu_t) =
             excursion.unwrap_or_else(|| behaviour.choose(t, &obs_t, greedy, &mut rng));
+        if keep_actions {
+            actions_taken.push(a_t);
+        }
         if let Some(stream) = &mut stream {
             stream.push((obs_t.values.clone(), a_t, mu_t));
         }
@@ -385,6 +403,9 @@ pub fn run_with_robot(
             at: line_of(t + 1),
             source,
         })?;
+        if let Some(m) = &mut monitors {
+            m.record(t + 1, scenario.control_period, &horde)?;
+        }
         let predictions_tp1 = horde.predictions();
         if let Some(e) = &mut excursions {
             e.observe(t, |k| {
@@ -494,6 +515,16 @@ pub fn run_with_robot(
     };
     let wall_seconds = started.elapsed().as_secs_f64();
     progress.finish();
+    let ms_per_tick = 1000.0 * wall_seconds / ticks.max(1) as f64;
+    let monitors = match monitors {
+        Some(m) => Some(m.finish(scenario, ms_per_tick, &actions_taken, out)?),
+        None => None,
+    };
+    let action_event = scenario
+        .checks
+        .action_after_event
+        .as_ref()
+        .map(|c| super::monitors::action_event(c, &actions_taken));
 
     let facts = report::RunFacts {
         ticks,
@@ -519,6 +550,8 @@ pub fn run_with_robot(
         best_static,
         experiments,
         measure_checks,
+        monitors,
+        action_event,
     };
     let summary = report::write_reports(scenario, &series, &facts, out)?;
     if let Some(e) = &excursions {
