@@ -210,6 +210,9 @@ pub struct ReproduceArgs {
     /// Run nothing: fill the table from the runs already in `--runs`.
     #[arg(long)]
     pub no_run: bool,
+    /// Write the rows of experiments that have no run yet as "not run yet" instead of stopping.
+    #[arg(long)]
+    pub partial: bool,
 }
 
 #[derive(Debug, clap::Args)]

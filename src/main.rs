@@ -840,6 +840,20 @@ fn reproduce(args: &ReproduceArgs, quiet: bool) -> Result<ExitCode> {
         }
         let summary_path = dir.join("summary.json");
         let Ok(text) = std::fs::read_to_string(&summary_path) else {
+            if args.partial {
+                rows.push(Row {
+                    experiment: e.clone(),
+                    twin: format!(
+                        "not run yet (`horde reproduce --only {}`{})",
+                        owner.unwrap_or(e).dir_name(),
+                        if args.quick { " --quick" } else { "" }
+                    ),
+                    plot: None,
+                    command,
+                    wall_seconds: f64::NAN,
+                });
+                continue;
+            }
             bail!(
                 "experiment `{}`: no `{}`: run it (`horde reproduce --only {}`{})",
                 e.name,

@@ -372,6 +372,11 @@ pub fn markdown(table: &Table, rows: &[Row], quick: bool) -> String {
     md.push_str("| Experiment | Thesis | Thesis result | Twin result | Plot | Command |\n");
     md.push_str("|---|---|---|---|---|---|\n");
     for r in rows {
+        let seconds = if r.wall_seconds.is_finite() {
+            format!(" ({:.0} s)", r.wall_seconds)
+        } else {
+            String::new()
+        };
         let plot = r.plot.as_ref().map_or(String::new(), |p| {
             let p = p.display().to_string().replace('\\', "/");
             format!(
@@ -383,14 +388,13 @@ pub fn markdown(table: &Table, rows: &[Row], quick: bool) -> String {
         });
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | `{}` ({:.0} s) |",
+            "| {} | {} | {} | {} | {} | `{}`{seconds} |",
             cell(&r.experiment.name),
             cell(&r.experiment.section),
             cell(&r.experiment.thesis),
             cell(&r.twin),
             plot,
             cell(&r.command),
-            r.wall_seconds
         );
     }
     md
