@@ -175,6 +175,43 @@ fn time_to_stop_ci_readapts_after_each_change_of_floor() {
     assert!(out.join("time_to_stop.png").is_file());
 }
 
+/// Thesis §6.2.1, Fig. 6.4: a GQ(λ) demon, π = always forward, predicts the time until the
+/// front IR sees the wall while a scripted behaviour drives at it and backs off. The whole
+/// scenario is short (10 simulated minutes), so CI runs it as it is: in the second half the
+/// prediction must explain at least 75 % of the variance of the time to the wall on the forward
+/// ticks, and it must be shorter near the wall than in the middle of the pen, as the time is.
+#[test]
+fn time_to_obstacle_prediction_tracks_the_time_to_the_wall() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("time-to-obstacle");
+    let summary = run(
+        &[
+            "run",
+            "scenarios/time-to-obstacle.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &out,
+    );
+    let t = &summary["time_to_obstacle"];
+    println!("{}", serde_json::to_string_pretty(t).unwrap());
+    let second_half = number(t, "all.nmse_second_half");
+    assert!(second_half <= 0.25, "NMSE in the second half {second_half}");
+    let (near, middle) = (
+        number(t, "near.mean_prediction"),
+        number(t, "middle.mean_prediction"),
+    );
+    assert!(
+        number(t, "near.mean_return") < number(t, "middle.mean_return"),
+        "the returns themselves are shorter near the wall"
+    );
+    assert!(
+        near < middle,
+        "mean prediction near the wall {near}, in the middle {middle}"
+    );
+    assert!(out.join("time_to_obstacle-all.png").is_file());
+}
+
 /// Thesis §6.2.2, Figs. 6.6–6.7: the bump-imminence prediction of the simulated Create is high
 /// when the wall is close ahead and low when it is far: its mean prediction within 0.3 m of the
 /// wall (the simulator's ground truth, from the robot's centre) exceeds its mean more than 0.8 m

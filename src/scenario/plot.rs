@@ -176,9 +176,10 @@ pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
                 .draw_series(LineSeries::new(frame, BLACK))
                 .map_err(draw_error)?;
             for c in &panel.curves {
-                // Points that land on the pixel of the one before are dropped: plotters draws a
-                // wide line's zero-length segment as a spike across the chart (a robot standing
-                // still at a wall repeats its position).
+                // Points that land on the pixel of the one before are dropped, and a wide line
+                // is drawn one segment at a time: plotters joins the segments of a wide
+                // polyline with mitres, which become spikes across the chart where the line
+                // doubles back (a robot dithering at a wall).
                 let mut last_pixel = None;
                 let clipped: Vec<(f64, f64)> = c
                     .points
@@ -191,9 +192,20 @@ pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
                         fresh
                     })
                     .collect();
-                chart
-                    .draw_series(LineSeries::new(clipped, c.color.stroke_width(c.width)))
-                    .map_err(draw_error)?;
+                let style = c.color.stroke_width(c.width);
+                if c.width <= 1 {
+                    chart
+                        .draw_series(LineSeries::new(clipped, style))
+                        .map_err(draw_error)?;
+                } else {
+                    chart
+                        .draw_series(
+                            clipped
+                                .windows(2)
+                                .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+                        )
+                        .map_err(draw_error)?;
+                }
             }
             // The legend, top right, one line per labelled curve.
             let (right, top) = chart.backend_coord(&(x_max, y_max));
