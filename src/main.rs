@@ -868,7 +868,21 @@ fn reproduce(args: &ReproduceArgs, quiet: bool) -> Result<ExitCode> {
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok())
             .unwrap_or_default();
-        let twin = fill(&e.name, &e.twin, &summary)?;
+        let mut twin = fill(&e.name, &e.twin, &summary)?;
+        if summary["passed"] == serde_json::Value::Bool(false) {
+            let failed: Vec<&str> = summary["checks"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter(|c| c["passed"] == serde_json::Value::Bool(false))
+                .filter_map(|c| c["check"].as_str())
+                .collect();
+            twin.push_str(&format!(
+                " — **the run failed its check{} {}**",
+                if failed.len() == 1 { "" } else { "s" },
+                failed.join(", ")
+            ));
+        }
         let plot = match &e.plot {
             None => None,
             Some(p) => {
