@@ -301,16 +301,7 @@ impl DemonSet {
     /// trace and features after every learning step. Its length must match the demon's weights.
     pub fn monitor_rupee(&mut self, id: DemonId, rupee: RupeeVec) -> Result<(), HordeError> {
         let d = &mut self.demons[id.0];
-        let n = d.learner.weights().len();
-        if rupee.h_hat().len() != n || d.learner.trace().is_none() {
-            return Err(HordeError::InvalidDemon {
-                name: d.name.clone(),
-                message: format!(
-                    "RUPEE over {} features cannot monitor a learner of {n} (or one without a trace)",
-                    rupee.h_hat().len()
-                ),
-            });
-        }
+        rupee_fits(d, rupee.h_hat().len())?;
         d.rupee = Some(rupee);
         Ok(())
     }
@@ -323,16 +314,7 @@ impl DemonSet {
         rupee: RupeeScalar,
     ) -> Result<(), HordeError> {
         let d = &mut self.demons[id.0];
-        let n = d.learner.weights().len();
-        if rupee.h_hat().len() != n || d.learner.trace().is_none() {
-            return Err(HordeError::InvalidDemon {
-                name: d.name.clone(),
-                message: format!(
-                    "RUPEE over {} features cannot monitor a learner of {n} (or one without a trace)",
-                    rupee.h_hat().len()
-                ),
-            });
-        }
+        rupee_fits(d, rupee.h_hat().len())?;
         d.rupee = None;
         d.rupee_scalar = Some(rupee);
         Ok(())
@@ -764,4 +746,20 @@ fn update_demon(d: &mut Demon, s: &Shared, step: &Step<'_>, layout: StateActionL
         };
         d.prediction = f64::NAN;
     }
+}
+
+/// Checks that a RUPEE monitor over `features` features can watch demon `d`: as many features as
+/// its weights, and a learner with a trace.
+fn rupee_fits(d: &Demon, features: usize) -> Result<(), HordeError> {
+    let n = d.learner.weights().len();
+    if features != n || d.learner.trace().is_none() {
+        return Err(HordeError::InvalidDemon {
+            name: d.name.clone(),
+            message: format!(
+                "RUPEE over {features} features cannot monitor a learner of {n} (or one without a \
+                 trace)"
+            ),
+        });
+    }
+    Ok(())
 }

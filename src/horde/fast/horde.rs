@@ -153,15 +153,7 @@ impl FastHorde {
         alpha_hat: StepSize,
         beta_0: f64,
     ) -> Result<DemonId, HordeError> {
-        RupeeVec::new(0, alpha_hat, beta_0)?;
-        self.add_monitored(
-            name,
-            question,
-            LearnerKind::Gtd,
-            params,
-            Some((alpha_hat, beta_0)),
-            true,
-        )
+        self.add_gtd_with_rupee(name, question, params, (alpha_hat, beta_0), true)
     }
 
     /// Adds a GTD(λ) demon monitored by RUPEE_vec with LMS step size `alpha_hat` and averaging
@@ -174,15 +166,21 @@ impl FastHorde {
         alpha_hat: StepSize,
         beta_0: f64,
     ) -> Result<DemonId, HordeError> {
+        self.add_gtd_with_rupee(name, question, params, (alpha_hat, beta_0), false)
+    }
+
+    /// A GTD(λ) demon with RUPEE_scalar (`scalar`) or RUPEE_vec, its parameters checked first.
+    fn add_gtd_with_rupee(
+        &mut self,
+        name: impl Into<String>,
+        question: Question,
+        params: &LearnerParams,
+        (alpha_hat, beta_0): (StepSize, f64),
+        scalar: bool,
+    ) -> Result<DemonId, HordeError> {
         RupeeVec::new(0, alpha_hat, beta_0)?;
-        self.add_monitored(
-            name,
-            question,
-            LearnerKind::Gtd,
-            params,
-            Some((alpha_hat, beta_0)),
-            false,
-        )
+        let monitor = Some((alpha_hat, beta_0));
+        self.add_monitored(name, question, LearnerKind::Gtd, params, monitor, scalar)
     }
 
     fn add_monitored(
