@@ -135,8 +135,9 @@ fn rupee_falls_jumps_when_the_weights_are_negated_and_falls_again() {
 
 /// Thesis §9.2 (Figs. 9.5–9.6): on the simulated Create the rotation demon's UDE jumps when the
 /// 5 lb load goes in (its peak in the minute after the load at least twice its mean in the minute
-/// before), and the adaptive behaviour of Algorithm 2 rotates more in the 24 s after the load
-/// than in the minute before (at least 1.5 times as large a fraction of the ticks).
+/// before), and the adaptive behaviour of Algorithm 2 rotates until it subsides: the UDE first
+/// reaches the 0.2 threshold during a rotation that lasts at least two of the behaviour's
+/// 120-step picks and ends with the UDE below 0.2 again.
 #[test]
 fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
     let tmp = tempfile::tempdir().unwrap();
@@ -177,30 +178,42 @@ fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
     let actions: Vec<String> = lines
         .map(|l| l.split(',').nth(action).unwrap().to_owned())
         .collect();
-    let fraction = |range: std::ops::Range<usize>| {
-        let n = range.len() as f64;
-        actions[range]
-            .iter()
-            .filter(|a| a.as_str() == "rotate_left")
-            .count() as f64
-            / n
-    };
-    let a = &s["action_event"];
-    let (window, before) = (
-        a["window"].as_u64().unwrap() as usize,
-        a["window_before"].as_u64().unwrap() as usize,
-    );
+    // The rotation that the UDE sustains, from the log's actions and monitors.csv.
+    let w = &s["action_event"]["while_above"];
+    println!("while above: {w:#}");
     let load = load as usize;
-    let (f_before, f_after) = (fraction(load - before..load), fraction(load..load + window));
-    println!(
-        "rotating: {f_before:.3} of the {before} ticks before the load, {f_after:.3} of the \
-         {window} after"
-    );
+    let from = load
+        + w["run_from"]
+            .as_u64()
+            .expect("the UDE reached the threshold") as usize;
+    let ticks = w["run_ticks"].as_u64().unwrap() as usize;
+    let rotating = |t: usize| actions[t] == "rotate_left";
     assert!(
-        f_after >= 1.5 * f_before.max(1.0 / before as f64),
-        "the behaviour did not rotate more after the load"
+        (from..from + ticks).all(rotating),
+        "not one unbroken rotation"
     );
-    assert!((s["action_event"]["fraction_after"].as_f64().unwrap() - f_after).abs() < 1e-12);
+    assert!(!rotating(from - 1) && !rotating(from + ticks));
+    assert!(
+        ticks >= 240,
+        "the rotation lasted {ticks} ticks, not two picks"
+    );
+    // monitors.csv's row at tick t is written after tick t − 1's update.
+    let row_ude = |lo: usize, hi: usize| -> Vec<f64> {
+        rows.iter()
+            .filter(|r| r[0] as usize > lo && r[0] as usize <= hi)
+            .map(|r| r[rotate])
+            .collect()
+    };
+    assert!(
+        row_ude(load, from).iter().all(|&u| u < 0.2),
+        "the UDE reached the threshold before this rotation"
+    );
+    let during = row_ude(from, from + ticks);
+    assert!(during.iter().any(|&u| u >= 0.2), "{during:?}");
+    assert!(
+        w["ude_after_run"].as_f64().unwrap() < 0.2,
+        "the rotation stopped before the UDE subsided"
+    );
     assert!(out.join("ude.png").is_file());
 }
 
@@ -242,8 +255,26 @@ fn bad_monitor_behaviour_and_generator_keys_are_refused_with_their_position() {
             "name = \"rotate\"\ncumulant = { channel = \"BatteryCurrent\" }",
             "constant target policy",
         ),
+        (
+            &base,
+            "ticks = 40, ticks_max = 120",
+            "ticks = 40, ticks_max = 10",
+            "must be ≥ `ticks` = 40",
+        ),
         (&base, "monitors_every = 10 ", "monitors_every = 0 ", "≥ 1"),
         (&base, "window = 800", "window = 0", "at least 1 tick"),
+        (
+            &base,
+            "while_ude_of = \"rotate\"",
+            "while_ude_of = \"spin\"",
+            "a demon with `ude = true`",
+        ),
+        (
+            &base,
+            "run_at_least = 240",
+            "run_at_least = 0",
+            "`run_at_least` = 0 is not allowed",
+        ),
         (
             &rupee,
             "count = 300",

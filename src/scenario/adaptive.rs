@@ -1,8 +1,8 @@
 //! The adaptive behaviour of thesis §9.2 (Algorithm 2): follow, for `steps` consecutive ticks,
 //! the target policy of the demon whose unexpected demon error (UDE) is the largest, when that
 //! UDE is at least `threshold`, else the target policy of a demon picked at random. A bump
-//! interrupts the policy followed: a fixed recovery sequence (stop, reverse, turn away) plays,
-//! and a policy is picked again. For the first `non_reactive_ticks` ticks the behaviour is the
+//! interrupts the policy followed: a recovery sequence (stop, reverse, turn away) plays, each of
+//! its phases for a fixed or a uniformly random number of ticks, and a policy is picked again. For the first `non_reactive_ticks` ticks the behaviour is the
 //! thesis's non-reactive one instead: the same, except that every pick is random and lasts a
 //! random number of ticks, 1 to `steps` (the thesis's probabilistic interruptions of forward
 //! driving by rotations of random length).
@@ -32,8 +32,10 @@ pub struct UdeAdaptive {
     pub non_reactive_ticks: u64,
     /// Channels that read ≥ 1 on a bump.
     pub bump: Vec<usize>,
-    /// `(action, ticks)` played after a bump (thesis: stop, reverse 5 steps, turn clockwise).
-    pub recover: Vec<(usize, u64)>,
+    /// `(action, min ticks, max ticks)` played after a bump (thesis: stop, reverse 5 steps,
+    /// turn clockwise for a random duration); each phase's length is drawn uniformly from
+    /// `min..=max` when it starts.
+    pub recover: Vec<(usize, u64, u64)>,
 }
 
 /// What the behaviour is doing.
@@ -93,16 +95,24 @@ impl AdaptiveState {
         rng: &mut ChaCha8Rng,
     ) -> (usize, f64) {
         let bumped = spec.bump.iter().any(|&c| obs.values[c] >= 1.0);
+        let length = |phase: usize, rng: &mut ChaCha8Rng| {
+            let (_, min, max) = spec.recover[phase];
+            if max > min {
+                rng.random_range(min..=max)
+            } else {
+                min
+            }
+        };
         if self.recovering.is_none() && bumped && !spec.recover.is_empty() {
             self.following = None;
-            self.recovering = Some((0, spec.recover[0].1));
+            self.recovering = Some((0, length(0, rng)));
         }
         if let Some((phase, left)) = self.recovering {
             let action = spec.recover[phase].0;
             self.recovering = if left > 1 {
                 Some((phase, left - 1))
             } else if phase + 1 < spec.recover.len() {
-                Some((phase + 1, spec.recover[phase + 1].1))
+                Some((phase + 1, length(phase + 1, rng)))
             } else {
                 None
             };
@@ -131,7 +141,7 @@ mod tests {
             steps: 4,
             non_reactive_ticks: 0,
             bump: vec![0],
-            recover: vec![(30, 1), (31, 2)],
+            recover: vec![(30, 1, 1), (31, 2, 2)],
         }
     }
 
@@ -157,6 +167,26 @@ mod tests {
         assert_eq!(got, [30, 31, 31]);
         state.set_ude(&[0.0, 0.3]);
         assert_eq!(state.choose(&s, 8, &free, &mut rng), (20, 1.0));
+    }
+
+    #[test]
+    fn a_recovery_phase_with_a_range_lasts_a_random_length_within_it() {
+        let mut s = spec();
+        s.recover = vec![(30, 1, 1), (31, 3, 6)];
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let free = Observation::new(0.0, vec![0.0]);
+        let bump = Observation::new(0.0, vec![1.0]);
+        let mut lengths = std::collections::BTreeSet::new();
+        for _ in 0..50 {
+            let mut state = AdaptiveState::default();
+            state.set_ude(&[0.0, 0.0]);
+            assert_eq!(state.choose(&s, 0, &bump, &mut rng).0, 30);
+            let turned = (1..)
+                .take_while(|&t| state.choose(&s, t, &free, &mut rng).0 == 31)
+                .count();
+            lengths.insert(turned);
+        }
+        assert_eq!(lengths.into_iter().collect::<Vec<_>>(), [3, 4, 5, 6]);
     }
 
     #[test]

@@ -1820,6 +1820,14 @@ impl<'a> Validator<'a> {
                 for p in phases {
                     let p = p.get_ref();
                     let ticks = *p.ticks.get_ref();
+                    if let Some(m) = &p.ticks_max {
+                        return Err(self.err(
+                            m.span(),
+                            "`ticks_max` is not allowed in a scripted phase: a script plays \
+                             fixed lengths (only `ude_adaptive`'s `recover` phases take a \
+                             random length)",
+                        ));
+                    }
                     if ticks < 1 {
                         return Err(self.err(
                             p.ticks.span(),
@@ -3187,11 +3195,25 @@ impl Validator<'_> {
         if let Some(a) = &raw.checks.action_after_event {
             let c = a.get_ref();
             let (event, event_tick) = self.checked_event(c.event.as_ref(), a.span(), events)?;
-            let r = *c.ratio_at_least.get_ref();
-            if !(r.is_finite() && r > 0.0) {
+            let ratio_at_least = match &c.ratio_at_least {
+                None => None,
+                Some(v) if v.get_ref().is_finite() && *v.get_ref() > 0.0 => Some(*v.get_ref()),
+                Some(v) => {
+                    return Err(self.err(
+                        v.span(),
+                        format!(
+                            "`ratio_at_least` = {} is not allowed: it must be finite and > 0",
+                            v.get_ref()
+                        ),
+                    ));
+                }
+            };
+            let while_above = self.while_above(c, a.span(), raw, demons)?;
+            if ratio_at_least.is_none() && while_above.is_none() {
                 return Err(self.err(
-                    c.ratio_at_least.span(),
-                    format!("`ratio_at_least` = {r} is not allowed: it must be finite and > 0"),
+                    a.span(),
+                    "`[checks.action_after_event]` checks nothing: give `ratio_at_least` and/or \
+                     `while_ude_of` with `run_at_least`",
                 ));
             }
             checks.action_after_event = Some(ActionEventCheck {
@@ -3204,10 +3226,94 @@ impl Validator<'_> {
                     Some(w) => self.window(w)?,
                     None => self.window(&c.window)?,
                 },
-                ratio_at_least: r,
+                ratio_at_least,
+                while_above,
             });
         }
         Ok(())
+    }
+
+    /// `[checks.action_after_event]`'s `while_ude_of`, `above` and `run_at_least`: all three or
+    /// none (`above` defaults to the `ude_adaptive` behaviour's threshold).
+    fn while_above(
+        &self,
+        c: &super::schema::RawActionEvent,
+        span: Range<usize>,
+        raw: &RawScenario,
+        demons: &[DemonSpec],
+    ) -> Result2<Option<super::monitors::WhileAboveCheck>> {
+        let behaviour = raw.behaviour.as_ref().map(Spanned::get_ref);
+        let Some(of) = &c.while_ude_of else {
+            if let Some(v) = c
+                .above
+                .as_ref()
+                .map(Spanned::span)
+                .or_else(|| c.run_at_least.as_ref().map(Spanned::span))
+            {
+                return Err(self.err(
+                    v,
+                    "`above` and `run_at_least` need `while_ude_of = \"DEMON\"`",
+                ));
+            }
+            return Ok(None);
+        };
+        let name = of.get_ref();
+        let demon = match demons.iter().position(|d| &d.name == name) {
+            Some(k) if demons[k].ude => k,
+            _ => {
+                return Err(self.err(
+                    of.span(),
+                    format!(
+                        "`while_ude_of` = `{name}` is not allowed: the name of a demon with \
+                         `ude = true`"
+                    ),
+                ));
+            }
+        };
+        let above = match &c.above {
+            Some(v) if v.get_ref().is_finite() && *v.get_ref() >= 0.0 => *v.get_ref(),
+            Some(v) => {
+                return Err(self.err(
+                    v.span(),
+                    format!(
+                        "`above` = {} is not allowed: a UDE level, finite and ≥ 0",
+                        v.get_ref()
+                    ),
+                ));
+            }
+            None => match behaviour.and_then(|b| b.threshold.as_ref()) {
+                Some(t) => *t.get_ref(),
+                None if behaviour.is_some_and(|b| b.kind.get_ref() == "ude_adaptive") => 0.2,
+                None => {
+                    return Err(self.err(
+                        of.span(),
+                        "`while_ude_of` needs `above = LEVEL` (or a `ude_adaptive` behaviour, \
+                         whose `threshold` it takes)",
+                    ));
+                }
+            },
+        };
+        let run_at_least = match &c.run_at_least {
+            Some(v) if *v.get_ref() >= 1 => *v.get_ref() as u64,
+            Some(v) => {
+                return Err(self.err(
+                    v.span(),
+                    format!(
+                        "`run_at_least` = {} is not allowed: it is at least 1 tick",
+                        v.get_ref()
+                    ),
+                ));
+            }
+            None => {
+                return Err(self.err(span, "`while_ude_of` needs `run_at_least = TICKS`"));
+            }
+        };
+        Ok(Some(super::monitors::WhileAboveCheck {
+            demon,
+            demon_name: name.clone(),
+            above,
+            run_at_least,
+        }))
     }
 }
 
@@ -3271,7 +3377,20 @@ impl Validator<'_> {
                     format!("`ticks` = {n} is not allowed: a phase lasts at least 1 tick"),
                 ));
             }
-            recover.push((self.action(&p.action, actions)?, n as u64));
+            let n_max = match &p.ticks_max {
+                None => n,
+                Some(m) if *m.get_ref() >= n => *m.get_ref(),
+                Some(m) => {
+                    return Err(self.err(
+                        m.span(),
+                        format!(
+                            "`ticks_max` = {} is not allowed: it must be ≥ `ticks` = {n}",
+                            m.get_ref()
+                        ),
+                    ));
+                }
+            };
+            recover.push((self.action(&p.action, actions)?, n as u64, n_max as u64));
         }
         Ok(super::adaptive::UdeAdaptive {
             demons: Vec::new(),

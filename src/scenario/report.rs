@@ -198,7 +198,7 @@ pub struct RunFacts {
     /// The monitors' summary and the results of their checks.
     pub monitors: Option<(super::monitors::MonitorSummary, Vec<CheckResult>)>,
     /// `[checks.action_after_event]`, measured and judged.
-    pub action_event: Option<(super::monitors::ActionEvent, CheckResult)>,
+    pub action_event: Option<(super::monitors::ActionEvent, Vec<CheckResult>)>,
 }
 
 /// A demon's predictions against those of the best static weights for its returns, over the
@@ -511,8 +511,8 @@ pub fn write_reports(
     if let Some((_, monitor_checks)) = &facts.monitors {
         checks.extend(monitor_checks.iter().cloned());
     }
-    if let Some((_, check)) = &facts.action_event {
-        checks.push(check.clone());
+    if let Some((_, action_checks)) = &facts.action_event {
+        checks.extend(action_checks.iter().cloned());
     }
     let summary = Summary {
         scenario: scenario.name.clone(),

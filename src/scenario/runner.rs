@@ -295,6 +295,14 @@ pub fn run_with_robot(
     // The actions taken, for `[checks.action_after_event]` and the UDE plot.
     let mut actions_taken: Vec<usize> = Vec::new();
     let keep_actions = scenario.checks.action_after_event.is_some();
+    // And the UDE of `while_ude_of`'s demon as the behaviour saw it when it chose.
+    let ude_of = scenario
+        .checks
+        .action_after_event
+        .as_ref()
+        .and_then(|c| c.while_above.as_ref())
+        .map(|w| DemonId(w.demon));
+    let mut ude_taken: Vec<f64> = Vec::new();
     // The features and the series of the demon compared with its best static weights.
     let mut best_static = scenario.record.best_static.map(|k| {
         (
@@ -358,6 +366,9 @@ pub fn run_with_robot(
             excursion.unwrap_or_else(|| behaviour.choose(t, &obs_t, greedy, &mut rng));
         if keep_actions {
             actions_taken.push(a_t);
+        }
+        if let Some(id) = ude_of {
+            ude_taken.push(horde.ude(id).unwrap_or(0.0));
         }
         if let Some(stream) = &mut stream {
             stream.push((obs_t.values.clone(), a_t, mu_t));
@@ -524,7 +535,7 @@ pub fn run_with_robot(
         .checks
         .action_after_event
         .as_ref()
-        .map(|c| super::monitors::action_event(c, &actions_taken));
+        .map(|c| super::monitors::action_event(c, &actions_taken, &ude_taken));
 
     let facts = report::RunFacts {
         ticks,

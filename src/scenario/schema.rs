@@ -188,7 +188,7 @@ pub(crate) struct RawBehaviour {
     pub non_reactive_ticks: Option<Spanned<i64>>,
     /// `ude_adaptive`: the bump channels: a reading ≥ 1 on any interrupts the policy followed.
     pub bump: Option<Vec<Spanned<String>>>,
-    /// `ude_adaptive`: the fixed sequence after a bump (stop, reverse, turn away).
+    /// `ude_adaptive`: the sequence after a bump (stop, reverse, turn away).
     pub recover: Option<Vec<Spanned<RawPhase>>>,
 }
 
@@ -198,6 +198,10 @@ pub(crate) struct RawBehaviour {
 pub(crate) struct RawPhase {
     pub action: Spanned<String>,
     pub ticks: Spanned<i64>,
+    /// `ude_adaptive`'s `recover` only: the phase lasts a uniformly random number of ticks from
+    /// `ticks` to this, drawn each time it plays (thesis §9.2: "rotating clockwise
+    /// (probabilistic duration)").
+    pub ticks_max: Option<Spanned<i64>>,
 }
 
 /// A wall follower written over channel names (thesis §5.3, generalised).
@@ -472,7 +476,15 @@ pub(crate) struct RawActionEvent {
     /// Ticks before the event compared (default `window`).
     pub window_before: Option<Spanned<i64>>,
     /// The fraction after is at least `k` times the fraction before.
-    pub ratio_at_least: Spanned<f64>,
+    pub ratio_at_least: Option<Spanned<f64>>,
+    /// A demon monitored by UDE: the unbroken run of the action during which its UDE first
+    /// reaches `above` at or after the event lasts at least `run_at_least` ticks and ends with
+    /// the UDE below `above` again (thesis §9.2: the adaptive behaviour rotates until the
+    /// rotation demon's UDE subsides).
+    pub while_ude_of: Option<Spanned<String>>,
+    /// The UDE level (default: the `ude_adaptive` behaviour's `threshold`).
+    pub above: Option<Spanned<f64>>,
+    pub run_at_least: Option<Spanned<i64>>,
 }
 
 /// `[render]`: pictures of a simulated run (snapshots, a video, camera frames).
