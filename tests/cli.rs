@@ -50,7 +50,7 @@ fn demo_run() -> &'static Path {
 }
 
 /// Each file of `scenarios/broken/`, the key its message must name, and what it must say.
-const BROKEN: [(&str, &str, &str); 8] = [
+const BROKEN: [(&str, &str, &str); 9] = [
     ("unknown-key.toml", "gama", "expected one of"),
     (
         "world-unknown-floor.toml",
@@ -59,6 +59,11 @@ const BROKEN: [(&str, &str, &str); 8] = [
     ),
     ("trace-max-on-td.toml", "trace_max", "`greedy_gq`"),
     ("gamma-out-of-range.toml", "gamma", "[0, 1]"),
+    (
+        "replay-world-event.toml",
+        "lamp_off",
+        "needs a simulated robot",
+    ),
     ("unknown-channel.toml", "Light7", "channels are"),
     ("negative-alpha.toml", "alpha", "> 0"),
     ("missing-log.toml", "no-such-log.csv", "No such file"),
@@ -500,6 +505,69 @@ gamma = 0.5
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
     assert_eq!(log.lines().count(), 102, "a header and 101 rows");
+}
+
+/// A run directory evaluates again (`horde eval`) when its scenario has a `[world]` with a pen
+/// file beside the scenario and world events: the pen is found from the scenario's own
+/// directory, and the world and its events, which the log already holds, are not replayed.
+#[test]
+fn eval_of_a_run_with_a_pen_file_and_world_events_replays_its_log() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("scenarios");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::copy(root().join("assets/pen.toml"), dir.join("my-pen.toml")).unwrap();
+    let path = dir.join("world.toml");
+    std::fs::write(
+        &path,
+        r#"length = { ticks = 300 }
+[robot]
+kind = "critterbot"
+[behaviour]
+kind = "random"
+persistence = 0.5
+[world]
+pen = "my-pen.toml"
+[[world.lamp]]
+name = "lamp"
+intensity = 300.0
+[features]
+groups = [{ inputs = ["Light0"], intervals = 4, tilings = 2 }]
+[[demons]]
+name = "light"
+cumulant = { channel = "Light0" }
+gamma = 0.5
+[[events]]
+tick = 100
+event = "lamp_off"
+[record]
+checkpoints = 3
+"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("run");
+    let o = horde(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // Evaluated from a directory where `my-pen.toml` is not.
+    let o = Command::new(env!("CARGO_BIN_EXE_horde"))
+        .args(["eval", out.to_str().unwrap()])
+        .current_dir(tmp.path())
+        .env_remove("RUST_LOG")
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let last = summary["checkpoints"].as_array().unwrap().last().unwrap()["median_nmse"]
+        .as_f64()
+        .unwrap();
+    assert!(stdout(&o).contains(&format!("{last:.4}")), "{}", stdout(&o));
+    // (A scenario that is a replay itself still cannot schedule world events:
+    // `scenarios/broken/replay-world-event.toml`.)
 }
 
 #[test]

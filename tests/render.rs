@@ -492,3 +492,78 @@ fn the_creates_camera_sees_the_pen_turn_past() {
     let changed = differing(&first, &turned);
     assert!(changed > 0.05, "only {:.1} % changed", 100.0 * changed);
 }
+
+/// `horde render RUN_DIR` of a run whose scenario reads a pen file beside it: the run's
+/// `scenario.toml` is a copy, and the pen is found from the scenario's own directory.
+#[test]
+fn a_run_directory_with_a_pen_file_renders() {
+    let _guard = renderer(); // one driver at a time
+    let dir = tempfile::tempdir().unwrap();
+    let scenarios = dir.path().join("scenarios");
+    std::fs::create_dir(&scenarios).unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::fs::copy(root.join("assets/pen.toml"), scenarios.join("my-pen.toml")).unwrap();
+    let file = scenarios.join("pen.toml");
+    std::fs::write(
+        &file,
+        r#"length = { ticks = 20 }
+[robot]
+kind = "critterbot"
+[behaviour]
+kind = "random"
+[world]
+pen = "my-pen.toml"
+[features]
+groups = [{ inputs = ["Light0"], intervals = 4, tilings = 2 }]
+[[demons]]
+name = "light"
+cumulant = { channel = "Light0" }
+gamma = 0.5
+"#,
+    )
+    .unwrap();
+    let horde = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_horde"))
+            .args(args)
+            .current_dir(dir.path())
+            .env_remove("RUST_LOG")
+            .output()
+            .unwrap()
+    };
+    let run = dir.path().join("run");
+    let done = horde(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let out = dir.path().join("pictures");
+    let done = horde(&[
+        "render",
+        run.to_str().unwrap(),
+        "--at",
+        "10",
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let stdout = String::from_utf8(done.stdout).unwrap();
+    let path = stdout.lines().next().expect("a picture");
+    assert_eq!(
+        image::open(path).unwrap().into_rgb8().dimensions(),
+        (40, 30)
+    );
+}

@@ -453,7 +453,11 @@ impl<'a> Validator<'a> {
 
         let robot = self.robot(&raw.robot, raw.control_period.as_ref(), seed)?;
         let (mut robot_spec, legend, actions, control_period) = robot;
-        if let Some(world) = &raw.world {
+        // A simulated run evaluated again (`horde eval`, `horde replay LOG`) replays its log: the
+        // log holds the world it ran in, and `[world]` is not read.
+        if let Some(world) = &raw.world
+            && self.overrides.replay_log.is_none()
+        {
             self.world(world, &mut robot_spec)?;
         }
         let replay = match &robot_spec {
@@ -2754,7 +2758,7 @@ impl<'a> Validator<'a> {
                     "`floor` applies only to `event = \"change_floor\"`",
                 ));
             }
-            if world.is_some() && is_replay {
+            if world.is_some() && is_replay && self.overrides.replay_log.is_none() {
                 return Err(self.err(
                     ev.event.span(),
                     format!(

@@ -172,20 +172,18 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
     }
     let is_run = source.is_dir();
     let (scenario, default_out) = if is_run {
-        let run: RunFile =
-            serde_json::from_slice(&std::fs::read(source.join("run.json")).map_err(|e| {
-                other(format!(
-                    "`{}` is not a run directory: cannot read its run.json: {e}",
-                    source.display()
-                ))
-            })?)
-            .map_err(|e| other(format!("{}: {e}", source.join("run.json").display())))?;
+        let run = RunFile::read(source).map_err(|e| {
+            other(format!(
+                "`{}` is not a run directory: cannot read its run.json: {e}",
+                source.display()
+            ))
+        })?;
         let overrides = Overrides {
             seed: Some(run.seed),
             ticks: Some(run.ticks),
             replay_log: None,
         };
-        let s = super::parse(&source.join("scenario.toml"), &overrides)?;
+        let s = run.parse_scenario(source, &overrides)?;
         (s, source.join("snapshots"))
     } else {
         let s = super::parse(source, &Overrides::default())?;

@@ -651,15 +651,16 @@ pub fn evaluate_run_dir(run_dir: &Path) -> Result<RunEvaluation, RunError> {
     )?;
     // The run's length is its log's, and its seed the one it ran with (a `--ticks` or `--seed`
     // given to the run is not in its scenario).
-    let run_file: Option<super::runner::RunFile> = std::fs::read(run_dir.join("run.json"))
-        .ok()
-        .and_then(|bytes| serde_json::from_slice(&bytes).ok());
+    let run_file = super::runner::RunFile::read(run_dir).ok();
     let overrides = Overrides {
         replay_log: Some(log_path.clone()),
         ticks: Some(log.len().saturating_sub(1).max(1) as u64),
-        seed: run_file.map(|r| r.seed),
+        seed: run_file.as_ref().map(|r| r.seed),
     };
-    let scenario = super::config::parse(&run_dir.join("scenario.toml"), &overrides)?;
+    let scenario = match &run_file {
+        Some(r) => r.parse_scenario(run_dir, &overrides)?,
+        None => super::config::parse(&run_dir.join("scenario.toml"), &overrides)?,
+    };
     let replay = scenario.replay().expect("evaluated as a replay");
     // The log may hold every demon's prediction or only the evaluated demons' (`[record]
     // predictions_of = "evaluated"`); a demon without a column reads NaN.

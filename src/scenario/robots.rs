@@ -318,7 +318,15 @@ impl ReplayRobot {
 }
 
 /// A replay cannot change the world it recorded: the default refusal.
-impl ScenarioRobot for ReplayRobot {}
+/// A replay stands in for a simulated robot when a simulated run is evaluated again (`horde eval
+/// RUN_DIR`, `horde replay LOG`): the world events of its scenario happened in the run, and the
+/// log already holds their effects, so they change nothing here. (A scenario that is a replay
+/// itself cannot schedule them: see `[[events]]`.)
+impl ScenarioRobot for ReplayRobot {
+    fn apply(&mut self, _event: &WorldEvent) -> Result<(), RobotError> {
+        Ok(())
+    }
+}
 
 impl Robot for ReplayRobot {
     fn legend(&self) -> &Legend {

@@ -32,12 +32,46 @@ use crate::horde::{DemonId, Horde, Signals, SparseVec, Step, UnbiasedEma};
 use crate::robot::Command;
 
 /// A run directory's `run.json`: the seed and length the run was started with (the command line
-/// may have changed those of its `scenario.toml`).
+/// may have changed those of its `scenario.toml`), and where the scenario's relative paths (a
+/// `[world] pen` file, a replay's `log`) start.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RunFile {
     pub scenario: String,
     pub seed: u64,
     pub ticks: u64,
+    /// The directory of the scenario file the run was started from (absolute; absent for a
+    /// scenario read from elsewhere, and in run directories written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario_dir: Option<PathBuf>,
+}
+
+impl RunFile {
+    /// Reads `run_dir/run.json`.
+    pub fn read(run_dir: &Path) -> std::io::Result<Self> {
+        let bytes = std::fs::read(run_dir.join("run.json"))?;
+        serde_json::from_slice(&bytes).map_err(std::io::Error::other)
+    }
+
+    /// Parses `run_dir/scenario.toml` with its relative paths taken from the scenario's own
+    /// directory when that still exists (else from the run directory).
+    pub fn parse_scenario(
+        &self,
+        run_dir: &Path,
+        overrides: &super::Overrides,
+    ) -> Result<super::Scenario, super::ScenarioError> {
+        let path = run_dir.join("scenario.toml");
+        match self.scenario_dir.as_deref().filter(|d| d.is_dir()) {
+            Some(base) => {
+                let file =
+                    std::fs::File::open(&path).map_err(|source| super::ScenarioError::Read {
+                        path: path.clone(),
+                        source,
+                    })?;
+                super::config::parse_reader(file, &path.display().to_string(), base, overrides)
+            }
+            None => super::parse(&path, overrides),
+        }
+    }
 }
 
 /// How a run reports its progress while it runs (the binary draws a progress bar with it).
@@ -192,6 +226,16 @@ pub fn run_with_robot(
         scenario: scenario.name.clone(),
         seed: scenario.seed,
         ticks: scenario.ticks,
+        scenario_dir: Path::new(&scenario.origin)
+            .parent()
+            .map(|d| {
+                if d.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    d
+                }
+            })
+            .and_then(|d| d.canonicalize().ok()),
     };
     write_file(
         &out.join("run.json"),
