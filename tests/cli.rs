@@ -354,6 +354,63 @@ fn write_scenario(dir: &Path, name: &str, top: &str, body: &str) -> PathBuf {
     path
 }
 
+/// A demon whose prediction runs away while staying finite (a step size far too large:
+/// α(1 − γ) = 5, so its prediction overshoots by about 4× each tick) is frozen and reported long
+/// before it would overflow, and the demon beside it learns as if it were alone.
+#[test]
+fn a_runaway_prediction_is_reported_as_diverged_and_spares_the_others() {
+    let tmp = tempfile::tempdir().unwrap();
+    let demons = |wild: bool| {
+        let mut body = String::from(
+            "[features]\ngroups = [{ inputs = [\"Light0\"], intervals = 8, tilings = 4 }]\n\
+             [[demons]]\nname = \"calm\"\ncumulant = { channel = \"Light0\" }\ngamma = 0.9\n\
+             lambda = 0.0\n",
+        );
+        if wild {
+            body.push_str(
+                "[[demons]]\nname = \"wild\"\ncumulant = { channel = \"Light0\" }\n\
+                 gamma = 0.9\nlambda = 0.0\nalpha = 50.0\n",
+            );
+        }
+        body
+    };
+    let mut logs = Vec::new();
+    for wild in [true, false] {
+        let name = if wild { "wild.toml" } else { "calm.toml" };
+        let path = write_scenario(tmp.path(), name, "length = { ticks = 800 }", &demons(wild));
+        let out = tmp.path().join(name.replace(".toml", ""));
+        let o = horde(&[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        if wild {
+            assert_eq!(summary["diverged"], 1, "{:#}", summary["diverged_demons"]);
+            let d = &summary["diverged_demons"][0];
+            assert_eq!(d["name"], "wild");
+            assert!(d["fault"].as_str().unwrap().contains("ran away"), "{d:#}");
+            // Overflow would take about 500 ticks; the bound (1000 × 1023 / 0.1) a few.
+            assert!(d["tick"].as_u64().unwrap() < 100, "{d:#}");
+        } else {
+            assert_eq!(summary["diverged"], 0);
+        }
+        let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+        let header: Vec<&str> = log.lines().next().unwrap().split(',').collect();
+        let calm = header.iter().position(|h| *h == "pred:calm").unwrap();
+        let column: Vec<String> = log
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(calm).unwrap().to_owned())
+            .collect();
+        logs.push(column);
+    }
+    assert_eq!(logs[0], logs[1], "the calm demon's predictions are its own");
+}
+
 #[test]
 fn a_failed_check_gives_exit_code_1_and_still_writes_the_reports() {
     let tmp = tempfile::tempdir().unwrap();

@@ -35,6 +35,9 @@ pub enum Fault {
     NonFiniteSignal { what: &'static str, value: f64 },
     /// Its termination function returned a γ outside [0, 1].
     GammaOutOfRange(f64),
+    /// Its prediction ran away while staying finite: `|prediction|` exceeded `bound`, far beyond
+    /// the largest return its question allows (see [`Question::return_bound`]).
+    Runaway { prediction: f64, bound: f64 },
 }
 
 impl std::fmt::Display for Fault {
@@ -43,6 +46,11 @@ impl std::fmt::Display for Fault {
             Fault::NonFiniteWeights => f.write_str("its weights became non-finite"),
             Fault::NonFiniteSignal { what, value } => write!(f, "its {what} was {value}"),
             Fault::GammaOutOfRange(g) => write!(f, "its termination gave γ = {g}, outside [0, 1]"),
+            Fault::Runaway { prediction, bound } => write!(
+                f,
+                "its prediction ran away to {prediction:.3e}, beyond {bound:.3e}, far outside \
+                 the returns its question allows"
+            ),
         }
     }
 }
@@ -353,6 +361,16 @@ impl DemonSet {
     /// A demon by id.
     pub fn demon(&self, id: DemonId) -> &Demon {
         &self.demons[id.0]
+    }
+
+    /// Stops a learning demon for `fault` found outside the learner (a runaway prediction): it
+    /// is frozen from `tick` on and predicts NaN, as a demon that diverged inside.
+    pub fn freeze(&mut self, id: DemonId, tick: u64, fault: Fault) {
+        let d = &mut self.demons[id.0];
+        if d.status == DemonStatus::Learning {
+            d.status = DemonStatus::Diverged { tick, fault };
+            d.prediction = f64::NAN;
+        }
     }
 
     /// A demon by name.

@@ -432,6 +432,17 @@ impl Horde {
         }
     }
 
+    /// Stops a learning demon for `fault` found outside the learners (a runaway prediction, see
+    /// [`Question::return_bound`](super::Question::return_bound)): it is frozen from `tick` on,
+    /// predicts NaN and reports `fault` as its status.
+    pub fn freeze(&mut self, id: DemonId, tick: u64, fault: super::Fault) {
+        match self.places.get(id.0) {
+            None => {}
+            Some(Place::Fast(f)) => self.fast.freeze(*f, tick, fault),
+            Some(Place::Reference(r)) => self.reference.freeze(*r, tick, fault),
+        }
+    }
+
     /// The demons that have diverged.
     pub fn diverged(&self) -> Vec<DemonId> {
         (0..self.len())

@@ -246,4 +246,63 @@ impl Question {
             policy: TargetPolicy::Behaviour,
         }
     }
+
+    /// A bound on the magnitude of every return `G = Σₖ (Πⱼ γⱼ) Z_{t+k}` this question can have,
+    /// under any policy: `max|Z| / (1 − max γ)`, where `z_bound(i)` bounds `|Z|` of channel `i`
+    /// (its legend's range). `None` when the question does not bound it: a cumulant that is an
+    /// expression, a feature (which pass-through may make any number) or another demon's
+    /// prediction, a γ given by an expression, or a γ that can be 1.
+    pub fn return_bound(&self, z_bound: &dyn Fn(usize) -> Option<f64>) -> Option<f64> {
+        fn cumulant(c: &Cumulant, z_bound: &dyn Fn(usize) -> Option<f64>) -> Option<f64> {
+            match c {
+                Cumulant::Channel(i) => z_bound(*i),
+                Cumulant::Constant(c) => Some(c.abs()),
+                // (1 − γ)·O: |Z| ≤ |O|.
+                Cumulant::Outcome(o) => cumulant(o, z_bound),
+                Cumulant::Feature(_) | Cumulant::Expression(_) | Cumulant::Prediction(_) => None,
+            }
+        }
+        let gamma_max = match &self.termination {
+            Termination::Constant(g) => *g,
+            Termination::Event {
+                during, otherwise, ..
+            } => during.max(*otherwise),
+            Termination::Function(_) => return None,
+        };
+        let z_max = cumulant(&self.cumulant, z_bound)?;
+        (gamma_max < 1.0 && z_max.is_finite()).then(|| z_max / (1.0 - gamma_max))
+    }
+}
+
+#[cfg(test)]
+mod bound_tests {
+    use super::*;
+
+    fn x0_above_1() -> Expression {
+        Expression::parse("x0 > 1", &|n| (n == "x0").then_some(0), &|| "x0".into()).unwrap()
+    }
+
+    #[test]
+    fn returns_are_bounded_by_the_largest_cumulant_over_one_minus_the_largest_gamma() {
+        let range = |i: usize| Some([1023.0, 5.0][i]);
+        let light = Question::on_policy(Cumulant::Channel(0), Termination::Constant(0.9));
+        assert!((light.return_bound(&range).unwrap() - 10230.0).abs() < 1e-6);
+        let soon = Question::on_policy(
+            Cumulant::Constant(-2.0),
+            Termination::event(x0_above_1(), 0.0, 0.75).unwrap(),
+        );
+        assert_eq!(soon.return_bound(&range), Some(8.0));
+        let outcome = Question::on_policy(
+            Cumulant::Outcome(Box::new(Cumulant::Channel(1))),
+            Termination::Constant(0.5),
+        );
+        assert_eq!(outcome.return_bound(&range), Some(10.0));
+        // Undiscounted until an event, or a channel without a range: no bound.
+        let until = Question::on_policy(
+            Cumulant::Constant(1.0),
+            Termination::event(x0_above_1(), 0.0, 1.0).unwrap(),
+        );
+        assert_eq!(until.return_bound(&range), None);
+        assert_eq!(light.return_bound(&|_| None), None);
+    }
 }

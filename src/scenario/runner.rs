@@ -31,6 +31,13 @@ use crate::horde::features::FeatureFunction;
 use crate::horde::{DemonId, Horde, Signals, SparseVec, Step, UnbiasedEma};
 use crate::robot::Command;
 
+/// A demon whose prediction exceeds this many times the largest return its question allows
+/// (`max|Z| / (1 − max γ)`, at least 1) has run away: the prediction is still finite but far
+/// beyond anything the returns could justify (the GQ(λ) light-seeking demon with unbounded traces
+/// reached 2·10¹³ against a bound of 10⁴). It is frozen and reported as diverged, so that its
+/// predictions feed no other demon and `[checks] diverged_at_most` sees it.
+const RUNAWAY: f64 = 1000.0;
+
 /// A run directory's `run.json`: the seed and length the run was started with (the command line
 /// may have changed those of its `scenario.toml`), and where the scenario's relative paths (a
 /// `[world] pen` file, a replay's `log`) start.
@@ -365,6 +372,26 @@ pub fn run_with_robot(
     progress.start(ticks);
     let update_every = 64u64;
 
+    // Each demon's runaway bound, where its question bounds its returns (see `RUNAWAY`).
+    let runaway: Vec<(DemonId, f64)> = {
+        let channels = scenario.legend.channels();
+        let z_bound = |i: usize| {
+            channels
+                .get(i)
+                .map(|c| c.min.abs().max(c.max.abs()))
+                .filter(|b| b.is_finite())
+        };
+        scenario
+            .demons
+            .iter()
+            .enumerate()
+            .filter_map(|(k, d)| {
+                let bound = d.question.return_bound(&z_bound)?;
+                Some((DemonId(k), RUNAWAY * bound.max(1.0)))
+            })
+            .collect()
+    };
+
     for t in 0..ticks {
         while let Some(e) = events.next_if(|e| e.tick == t) {
             match &e.kind {
@@ -458,6 +485,25 @@ pub fn run_with_robot(
             at: line_of(t + 1),
             source,
         })?;
+        for &(id, bound) in &runaway {
+            let v = horde.prediction(id);
+            if v.abs() > bound {
+                tracing::warn!(
+                    "tick {}: demon `{}`'s prediction ran away to {v:.3e} (bound {bound:.3e}); \
+                     it is frozen and reported as diverged",
+                    t + 1,
+                    horde.name(id)
+                );
+                horde.freeze(
+                    id,
+                    t + 1,
+                    crate::horde::Fault::Runaway {
+                        prediction: v,
+                        bound,
+                    },
+                );
+            }
+        }
         if let Some(m) = &mut monitors {
             m.record(t + 1, scenario.control_period, &horde)?;
         }

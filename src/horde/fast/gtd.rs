@@ -839,6 +839,18 @@ impl GtdGroup {
         Some(b.rupee[i])
     }
 
+    /// Marks a learning column diverged from outside (see [`FastHorde::freeze`](super::FastHorde::freeze)).
+    pub fn freeze(&mut self, column: usize, tick: u64, fault: crate::horde::Fault) {
+        if !self.started {
+            return;
+        }
+        let b = &mut self.blocks[column / GTD_BLOCK];
+        let i = column % GTD_BLOCK;
+        if b.status[i] == DemonStatus::Learning {
+            b.status[i] = DemonStatus::Diverged { tick, fault };
+        }
+    }
+
     pub fn status(&self, column: usize) -> &DemonStatus {
         static LEARNING: DemonStatus = DemonStatus::Learning;
         if !self.started {

@@ -524,6 +524,16 @@ impl FastHorde {
         }
     }
 
+    /// Stops a learning demon for `fault` found outside the learners (a runaway prediction): it
+    /// is frozen from `tick` on and predicts NaN, as a demon that diverged inside.
+    pub fn freeze(&mut self, id: DemonId, tick: u64, fault: crate::horde::Fault) {
+        match self.slots[id.0].place {
+            Place::Td { group, column } => self.td[group].freeze(column, tick, fault),
+            Place::Gtd { group, column } => self.gtd[group].freeze(column, tick, fault),
+            Place::Gq { group, column } => self.gq[group].freeze(column, tick, fault),
+        }
+    }
+
     /// The demons that have diverged.
     pub fn diverged(&self) -> impl Iterator<Item = DemonId> + '_ {
         (0..self.len())

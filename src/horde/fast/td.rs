@@ -334,6 +334,15 @@ impl TdGroup {
         }
     }
 
+    /// Marks a learning column diverged from outside (see [`FastHorde::freeze`](super::FastHorde::freeze)).
+    pub fn freeze(&mut self, column: usize, tick: u64, fault: crate::horde::Fault) {
+        let b = &mut self.blocks[column / BLOCK];
+        let i = column % BLOCK;
+        if b.status[i] == DemonStatus::Learning {
+            b.status[i] = DemonStatus::Diverged { tick, fault };
+        }
+    }
+
     pub fn status(&self, column: usize) -> &DemonStatus {
         let (b, i) = self.locate(column);
         &b.status[i]
