@@ -238,10 +238,16 @@ pub(crate) fn draw(panels: &[Panel<'_>], path: &Path) -> Result<(), RunError> {
                 ));
             }
             let (left, bottom) = chart.backend_coord(&(x_min, y_min));
+            // The title is centred, unless that would run it into the y label on the same line
+            // (8 px per character of FONT_8X13, 9 of the title's FONT_9X18_BOLD): then it
+            // starts after the label.
+            let y_label_end = left - 8 + 8 * panel.y_label.chars().count() as i32;
+            let half_title = 9 * panel.title.chars().count() as i32 / 2;
+            let title_x = ((WIDTH / 2) as i32).max(y_label_end + 16 + half_title);
             labels.push(Label {
                 bold: true,
                 ..label(
-                    ((WIDTH / 2) as i32, y0 + 12),
+                    (title_x, y0 + 12),
                     panel.title.clone(),
                     Alignment::Center,
                     Baseline::Top,
