@@ -7,9 +7,14 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 fn horde(args: &[&str]) -> Output {
+    horde_in(&root(), args)
+}
+
+/// `horde ARGS` run from `dir`.
+fn horde_in(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_horde"))
         .args(args)
-        .current_dir(root())
+        .current_dir(dir)
         .env_remove("RUST_LOG")
         .output()
         .expect("the horde binary runs")
@@ -610,12 +615,7 @@ checkpoints = 3
     ]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     // Evaluated from a directory where `my-pen.toml` is not.
-    let o = Command::new(env!("CARGO_BIN_EXE_horde"))
-        .args(["eval", out.to_str().unwrap()])
-        .current_dir(tmp.path())
-        .env_remove("RUST_LOG")
-        .output()
-        .unwrap();
+    let o = horde_in(tmp.path(), &["eval", out.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();

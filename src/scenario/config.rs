@@ -304,12 +304,22 @@ fn channel_ranges(legend: &Legend) -> Vec<ChannelRange> {
 
 /// Reads and validates the scenario file at `path`.
 pub fn parse(path: &Path, overrides: &Overrides) -> Result<Scenario, ScenarioError> {
+    parse_from(path, path.parent().unwrap_or(Path::new(".")), overrides)
+}
+
+/// Reads and validates the scenario file at `path`, its relative paths starting at `base_dir`
+/// (a run directory's copy of a scenario: see
+/// [`RunFile::parse_scenario`](super::runner::RunFile::parse_scenario)).
+pub fn parse_from(
+    path: &Path,
+    base_dir: &Path,
+    overrides: &Overrides,
+) -> Result<Scenario, ScenarioError> {
     let file = std::fs::File::open(path).map_err(|source| ScenarioError::Read {
         path: path.to_owned(),
         source,
     })?;
-    let base = path.parent().unwrap_or(Path::new("."));
-    parse_reader(file, &path.display().to_string(), base, overrides)
+    parse_reader(file, &path.display().to_string(), base_dir, overrides)
 }
 
 /// Reads and validates a scenario from `reader`; `origin` names it in messages and `base_dir` is
@@ -437,8 +447,7 @@ impl<'a> Validator<'a> {
             .overrides
             .replay_log
             .as_ref()
-            .and_then(|log| std::fs::read(log.parent()?.join("run.json")).ok())
-            .and_then(|bytes| serde_json::from_slice::<super::runner::RunFile>(&bytes).ok())
+            .and_then(|log| super::runner::RunFile::read(log.parent()?).ok())
             .map(|r| r.seed);
         let seed = match (self.overrides.seed.or(run_seed), &raw.seed) {
             (Some(s), _) => s,
@@ -630,7 +639,8 @@ impl<'a> Validator<'a> {
         }
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
         let mut checks = self.checks(&raw.checks)?;
-        self.event_checks(&raw, &mut checks, &events, &record, &demons, &actions)?;
+        (checks.monitor_event, checks.action_after_event) =
+            self.event_checks(&raw.checks, &events, &record, &demons, &actions, &behaviour)?;
         self.resolve_ude_adaptive(&raw, &mut behaviour, &demons)?;
         let measures = super::measures::resolve(
             &super::measures::Context {
@@ -3088,19 +3098,23 @@ impl Validator<'_> {
             })
     }
 
-    /// `[checks.monitor_event]` and `[checks.action_after_event]`, once the events, the demons
-    /// and `[record]` are known.
+    /// `[checks.monitor_event]` and `[checks.action_after_event]`, once the events, the demons,
+    /// `[record]` and the behaviour are known.
     fn event_checks(
         &self,
-        raw: &RawScenario,
-        checks: &mut Checks,
+        raw: &RawChecks,
         events: &[ScheduledEvent],
         record: &RecordSpec,
         demons: &[DemonSpec],
         actions: &ActionSet,
-    ) -> Result2<()> {
+        behaviour: &BehaviourSpec,
+    ) -> Result2<(
+        Option<super::monitors::MonitorEventCheck>,
+        Option<super::monitors::ActionEventCheck>,
+    )> {
         use super::monitors::{ActionEventCheck, MonitorEventCheck, MonitorKind, MonitorOf};
-        if let Some(m) = &raw.checks.monitor_event {
+        let (mut monitor_event, mut action_after_event) = (None, None);
+        if let Some(m) = &raw.monitor_event {
             let c = m.get_ref();
             if record.monitors.is_none() {
                 return Err(self.err(
@@ -3185,7 +3199,7 @@ impl Validator<'_> {
                      `jumps_by_at_least`",
                 ));
             }
-            checks.monitor_event = Some(MonitorEventCheck {
+            monitor_event = Some(MonitorEventCheck {
                 monitor,
                 of,
                 of_name,
@@ -3196,7 +3210,7 @@ impl Validator<'_> {
                 jumps_by_at_least: c.jumps_by_at_least.as_ref().map(factor).transpose()?,
             });
         }
-        if let Some(a) = &raw.checks.action_after_event {
+        if let Some(a) = &raw.action_after_event {
             let c = a.get_ref();
             let (event, event_tick) = self.checked_event(c.event.as_ref(), a.span(), events)?;
             let ratio_at_least = match &c.ratio_at_least {
@@ -3212,7 +3226,7 @@ impl Validator<'_> {
                     ));
                 }
             };
-            let while_above = self.while_above(c, a.span(), raw, demons)?;
+            let while_above = self.while_above(c, a.span(), behaviour, demons)?;
             if ratio_at_least.is_none() && while_above.is_none() {
                 return Err(self.err(
                     a.span(),
@@ -3220,7 +3234,7 @@ impl Validator<'_> {
                      `while_ude_of` with `run_at_least`",
                 ));
             }
-            checks.action_after_event = Some(ActionEventCheck {
+            action_after_event = Some(ActionEventCheck {
                 action: self.action(&c.action, actions)?,
                 action_name: c.action.get_ref().clone(),
                 event,
@@ -3234,7 +3248,7 @@ impl Validator<'_> {
                 while_above,
             });
         }
-        Ok(())
+        Ok((monitor_event, action_after_event))
     }
 
     /// `[checks.action_after_event]`'s `while_ude_of`, `above` and `run_at_least`: all three or
@@ -3243,10 +3257,9 @@ impl Validator<'_> {
         &self,
         c: &super::schema::RawActionEvent,
         span: Range<usize>,
-        raw: &RawScenario,
+        behaviour: &BehaviourSpec,
         demons: &[DemonSpec],
     ) -> Result2<Option<super::monitors::WhileAboveCheck>> {
-        let behaviour = raw.behaviour.as_ref().map(Spanned::get_ref);
         let Some(of) = &c.while_ude_of else {
             if let Some(v) = c
                 .above
@@ -3285,10 +3298,9 @@ impl Validator<'_> {
                     ),
                 ));
             }
-            None => match behaviour.and_then(|b| b.threshold.as_ref()) {
-                Some(t) => *t.get_ref(),
-                None if behaviour.is_some_and(|b| b.kind.get_ref() == "ude_adaptive") => 0.2,
-                None => {
+            None => match behaviour {
+                BehaviourSpec::UdeAdaptive(a) => a.threshold,
+                _ => {
                     return Err(self.err(
                         of.span(),
                         "`while_ude_of` needs `above = LEVEL` (or a `ude_adaptive` behaviour, \

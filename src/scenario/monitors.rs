@@ -611,12 +611,6 @@ impl MonitorRecorder {
     }
 }
 
-/// The value reported for the `while_ude_of` check: the run's length in ticks, or none when the
-/// UDE never reached the level.
-fn reached_value(m: &WhileAbove) -> Option<f64> {
-    m.reached.map(|_| m.run_ticks as f64)
-}
-
 fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
     match (a, b) {
         (Some(a), Some(b)) if b > 0.0 => Some(a / b),
@@ -770,7 +764,8 @@ pub(crate) fn action_event(
                 w.demon_name, w.above, c.event, c.action_name, w.run_at_least, w.above
             ),
             limit: w.run_at_least as f64,
-            value: reached_value(m),
+            // The run's length, or none when the UDE never reached the level.
+            value: m.reached.map(|_| m.run_ticks as f64),
             passed: m.reached.is_some() && m.run_ticks >= w.run_at_least && subsided,
         });
     }

@@ -68,14 +68,7 @@ impl RunFile {
     ) -> Result<super::Scenario, super::ScenarioError> {
         let path = run_dir.join("scenario.toml");
         match self.scenario_dir.as_deref().filter(|d| d.is_dir()) {
-            Some(base) => {
-                let file =
-                    std::fs::File::open(&path).map_err(|source| super::ScenarioError::Read {
-                        path: path.clone(),
-                        source,
-                    })?;
-                super::config::parse_reader(file, &path.display().to_string(), base, overrides)
-            }
+            Some(base) => super::config::parse_from(&path, base, overrides),
             None => super::parse(&path, overrides),
         }
     }
@@ -485,8 +478,9 @@ pub fn run_with_robot(
             at: line_of(t + 1),
             source,
         })?;
+        let mut predictions_tp1 = horde.predictions();
         for &(id, bound) in &runaway {
-            let v = horde.prediction(id);
+            let v = predictions_tp1[id.0];
             if v.abs() > bound {
                 tracing::warn!(
                     "tick {}: demon `{}`'s prediction ran away to {v:.3e} (bound {bound:.3e}); \
@@ -502,12 +496,12 @@ pub fn run_with_robot(
                         bound,
                     },
                 );
+                predictions_tp1[id.0] = f64::NAN;
             }
         }
         if let Some(m) = &mut monitors {
             m.record(t + 1, scenario.control_period, &horde)?;
         }
-        let predictions_tp1 = horde.predictions();
         if let Some(e) = &mut excursions {
             e.observe(t, |k| {
                 cumulant_and_gamma(scenario, k, &obs_tp1.values, &x_tp1, &predictions_tp1)
