@@ -21,20 +21,20 @@ fn bench(c: &mut Criterion) {
         }
     };
     eprintln!("adapter: {}", renderer.adapter());
-    let pen = Pen::rlai();
+    let pen = Pen::rlai().scene();
     let robot = RobotVisual::critterbot();
     let mut group = c.benchmark_group(format!("frames on {}", renderer.adapter()));
     group.sample_size(20);
     group.throughput(Throughput::Elements(1));
     let mut theta = 0.0;
     let top = View::TopDown {
-        size: pen.size(),
+        size: pen.size,
         margin: 0.08,
     };
     group.bench_function("top-down 640x480", |b| {
         b.iter(|| {
             theta += 0.01;
-            let scene = Scene::from_pen(&pen).with_robot(&robot, Pose2::new(1.0, 1.0, theta));
+            let scene = Scene::pen(&pen).with_robot(&robot, Pose2::new(1.0, 1.0, theta));
             black_box(renderer.render(&scene, &top, 640, 480).expect("renders"))
         })
     });
@@ -43,7 +43,7 @@ fn bench(c: &mut Criterion) {
             theta += 0.01;
             let pose = Pose2::new(1.0, 1.0, theta);
             let camera = CameraPose::critterbot_front(pose);
-            let scene = Scene::from_pen(&pen).with_robot(&robot, pose);
+            let scene = Scene::pen(&pen).with_robot(&robot, pose);
             black_box(
                 renderer
                     .render(&scene, &View::Camera(camera), camera.width, camera.height)

@@ -423,8 +423,14 @@ fn bench(args: &BenchArgs) -> Result<ExitCode> {
             ("top-down snapshot", false, 640, 480),
             ("camera frame", true, 160, 120),
         ] {
-            let fps =
-                horde_twin::render::frames_per_second(&mut renderer, camera, w, h, args.seconds)?;
+            let fps = horde_twin::render::frames_per_second(
+                &mut renderer,
+                &horde_twin::sim::Pen::rlai().scene(),
+                camera,
+                w,
+                h,
+                args.seconds,
+            )?;
             println!(
                 "  {label:<18} {w:>4} × {h:<4} {fps:>8.1} frames/s ({:.2} ms a frame)",
                 1e3 / fps

@@ -83,7 +83,9 @@ fn top() -> View {
 
 fn pen_with_robot(pose: Pose2, keep_wall: bool) -> Scene {
     let pen = Pen::rlai();
-    let scene = Scene::pen_parts(&pen, &[true], |part| keep_wall || part != Part::Wall(3));
+    let scene = Scene::pen_parts(&pen.scene_with_lamps(&[true]), |part| {
+        keep_wall || part != Part::Wall(3)
+    });
     scene.with_robot(&RobotVisual::critterbot(), pose)
 }
 
@@ -137,7 +139,7 @@ fn the_chase_view_matches_its_golden_image() {
 /// The simulated Critterbot's camera image (the stand-in for the Create's front camera).
 fn camera_frame(r: &mut Renderer, robot: &SimCritterbot, visual: &RobotVisual) -> RgbImage {
     let camera = CameraPose::critterbot_front(robot.pose());
-    let scene = Scene::from_world(robot.world()).with_robot(visual, robot.pose());
+    let scene = Scene::pen(&robot.world().scene()).with_robot(visual, robot.pose());
     r.render(&scene, &View::Camera(camera), camera.width, camera.height)
         .unwrap()
 }
@@ -472,8 +474,8 @@ fn the_creates_camera_sees_the_pen_turn_past() {
     let mut robot = SimCreate::in_rlai_pen(SimConfig::create_ideal(2)).unwrap();
     let rotate = robot.actions().index_of("rotate_left").unwrap();
     let frame = |r: &mut Renderer, robot: &SimCreate| {
-        let camera = CameraPose::from(robot.camera_pose());
-        let scene = Scene::from_world(robot.world()).with_robot(&visual, robot.pose());
+        let camera = robot.camera_pose();
+        let scene = Scene::pen(&robot.world().scene()).with_robot(&visual, robot.pose());
         r.render(&scene, &View::Camera(camera), camera.width, camera.height)
             .unwrap()
     };

@@ -4,7 +4,8 @@
 //!
 //! - [`Scene`] is the pen as triangles — floor regions coloured by surface, tape, walls, the
 //!   lamp lit or dark, the dock, obstacles — plus robots drawn from their URDF visuals
-//!   ([`RobotVisual`]) at their poses.
+//!   ([`RobotVisual`]) at their poses, built from a
+//!   [`SceneDescription`](crate::robot::SceneDescription) that the simulator fills in.
 //! - [`Renderer`] draws a scene with wgpu on whatever adapter there is, Mesa's software
 //!   rasterisers included, into an [`image::RgbImage`]; [`View`] is a top-down orthographic
 //!   view, a chase view, or a [`CameraPose`].
@@ -13,8 +14,8 @@
 //! - [`PixelSampler`] picks camera pixels at random (seeded) and reads their colour channels,
 //!   the raw inputs of the thesis's pixel features (§9: 100 random pixels × 16 bins).
 //!
-//! This room reads the simulator's state and never changes it; neither `sim` nor `horde` knows
-//! it exists.
+//! This room draws plain descriptions and knows nothing of the simulator; neither `sim` nor
+//! `horde` knows it exists.
 
 mod error;
 mod overlay;
@@ -30,31 +31,34 @@ pub use pixels::{PixelSampler, pixel_channel_name};
 pub use renderer::{MAX_SIDE, Renderer};
 pub use scene::{Part, RobotVisual, Scene, Vertex, palette};
 pub use video::{FrameWriter, save_png};
-pub use view::{CameraPose, VIEW_NAMES, View, project};
 
-/// How fast `renderer` draws the pen with the Critterbot (turning a little each frame, the scene
+pub use crate::robot::CameraPose;
+use crate::robot::{Pose2, SceneDescription};
+pub use view::{VIEW_NAMES, View, project};
+
+/// How fast `renderer` draws `pen` with the Critterbot (turning a little each frame, the scene
 /// rebuilt and the image read back every time) from `view`, at `width` × `height`, measured
 /// for at least `seconds` and 5 frames: frames per second.
 pub fn frames_per_second(
     renderer: &mut Renderer,
+    pen: &SceneDescription,
     camera: bool,
     width: u32,
     height: u32,
     seconds: f64,
 ) -> Result<f64, RenderError> {
-    let pen = crate::sim::Pen::rlai();
     let robot = RobotVisual::critterbot();
     let started = std::time::Instant::now();
     let mut frames = 0u32;
     while frames < 5 || started.elapsed().as_secs_f64() < seconds {
-        let pose = crate::sim::Pose2::new(1.0, 1.0, 0.01 * f64::from(frames));
-        let scene = Scene::from_pen(&pen).with_robot(&robot, pose);
+        let pose = Pose2::new(1.0, 1.0, 0.01 * f64::from(frames));
+        let scene = Scene::pen(pen).with_robot(&robot, pose);
         let (view, w, h) = if camera {
             let c = CameraPose::critterbot_front(pose);
             (View::Camera(c), c.width, c.height)
         } else {
             let view = View::TopDown {
-                size: pen.size(),
+                size: pen.size,
                 margin: 0.08,
             };
             (view, width, height)

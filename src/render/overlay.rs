@@ -232,7 +232,7 @@ mod tests {
 
     #[test]
     fn a_trail_through_a_perspective_camera_leaves_out_what_it_cannot_draw() {
-        let pose = crate::sim::Pose2::new(1.0, 1.0, 0.0);
+        let pose = crate::robot::Pose2::new(1.0, 1.0, 0.0);
         let m = View::Chase { pose }.matrix(64, 48).unwrap();
         let mut image = RgbImage::new(64, 48);
         // Behind the camera, under it, in front of it: no panic, and the visible part is drawn.

@@ -1,6 +1,6 @@
 //! The scene as triangles: the pen (floor regions coloured by surface, tape, walls, the lamp lit
-//! or dark, the dock, obstacles) from its [`Pen`] data, and robots from the `<visual>` elements
-//! of their URDF at their poses. Everything is built on the CPU in the pen frame (x east, y
+//! or dark, the dock, obstacles) from a [`SceneDescription`], and robots from the `<visual>`
+//! elements of their URDF at their poses. Everything is built on the CPU in the pen frame (x east, y
 //! north, z up, metres) and handed to the [`Renderer`](super::Renderer) as one vertex list.
 //!
 //! Colours are this crate's choice: each wall has its own tint (painted boards differ, and the
@@ -8,12 +8,16 @@
 //! else its reflectance, tape is as dark as its reflectance.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use rapier3d_urdf::urdf_rs;
 
 use super::error::RenderError;
-use crate::sim::{Pen, Pose2, World};
+use crate::robot::{
+    CREATE_URDF, CRITTERBOT_URDF, DockLook, LampLook, Pose2, RobotBody, SceneDescription,
+    SurfaceLook,
+};
 
 /// One vertex: position (pen frame), normal, colour, and whether it glows (drawn without
 /// shading, like a lit lamp).
@@ -142,55 +146,42 @@ impl Scene {
         Self::default()
     }
 
-    /// The pen as it is at time 0 (every lamp as its data says).
-    pub fn from_pen(pen: &Pen) -> Self {
-        let lamps: Vec<bool> = pen.data().lamp.iter().map(|l| l.on).collect();
-        Self::pen_with_lamps(pen, &lamps)
-    }
-
-    /// The pen of a running world: its lamps as they are now.
-    pub fn from_world(world: &World) -> Self {
-        let pen = world.pen();
-        let lamps: Vec<bool> = (0..pen.data().lamp.len())
-            .map(|i| world.lamp_on(i))
-            .collect();
-        Self::pen_with_lamps(pen, &lamps)
-    }
-
-    /// The pen with lamp `i` lit when `lamps[i]` (a missing entry: dark).
-    pub fn pen_with_lamps(pen: &Pen, lamps: &[bool]) -> Self {
-        Self::pen_parts(pen, lamps, |_| true)
-    }
-
-    /// The parts of the pen that `keep` keeps, with lamp `i` lit when `lamps[i]`.
-    pub fn pen_parts(pen: &Pen, lamps: &[bool], keep: impl Fn(Part) -> bool) -> Self {
-        let mut scene = Self::new();
-        let data = pen.data();
-        let [sx, sy] = data.size;
-        let floor_color = |name: &str| -> Rgb {
-            let index = pen
-                .surface_index(name)
-                .expect("a checked pen names known surfaces");
-            surface_color(
-                name,
-                pen.surface(index).reflectance,
-                pen.surface(index).lifted,
-            )
-        };
-        if keep(Part::Floor) {
-            scene.floor_rect([0.0, 0.0], [sx, sy], 0.0, floor_color(&data.floor.surface));
+    /// Everything `description` shows: the pen, and its robots from their bundled URDFs.
+    pub fn from_description(description: &SceneDescription) -> Self {
+        let mut scene = Self::pen_parts(description, |_| true);
+        for robot in &description.robots {
+            scene.add_robot(RobotVisual::bundled(robot.body), robot.pose);
         }
-        for (i, r) in data.floor.region.iter().enumerate() {
+        scene
+    }
+
+    /// The pen of `description`, without its robots.
+    pub fn pen(description: &SceneDescription) -> Self {
+        Self::pen_parts(description, |_| true)
+    }
+
+    /// The parts of the pen of `description` that `keep` keeps (its robots are left out).
+    pub fn pen_parts(description: &SceneDescription, keep: impl Fn(Part) -> bool) -> Self {
+        let mut scene = Self::new();
+        let [sx, sy] = description.size;
+        let floor_color = |s: &SurfaceLook| surface_color(&s.name, s.reflectance, s.lifted);
+        if keep(Part::Floor) {
+            scene.floor_rect([0.0, 0.0], [sx, sy], 0.0, floor_color(&description.floor));
+        }
+        for (i, r) in description.patches.iter().enumerate() {
             if !keep(Part::Region(i)) {
                 continue;
             }
-            let (min, max) = (clamp_to(r.min, data.size), clamp_to(r.max, data.size));
+            let (min, max) = (
+                clamp_to(r.min, description.size),
+                clamp_to(r.max, description.size),
+            );
             if min[0] < max[0] && min[1] < max[1] {
                 scene.floor_rect(min, max, 0.001 * (i + 1) as f64, floor_color(&r.surface));
             }
         }
-        let tape_z = 0.001 * (data.floor.region.len() + 2) as f64;
-        for (i, tape) in data.tape.iter().enumerate() {
+        let tape_z = 0.001 * (description.patches.len() + 2) as f64;
+        for (i, tape) in description.tape.iter().enumerate() {
             if !keep(Part::Tape(i)) {
                 continue;
             }
@@ -206,7 +197,7 @@ impl Scene {
                 false,
             );
         }
-        let (t, h) = (data.wall.thickness, data.wall.height);
+        let (t, h) = (description.walls.thickness, description.walls.height);
         let walls = [
             ([sx / 2.0, -t / 2.0], [sx + 2.0 * t, t]),
             ([sx / 2.0, sy + t / 2.0], [sx + 2.0 * t, t]),
@@ -224,60 +215,15 @@ impl Scene {
                 false,
             );
         }
-        for (i, lamp) in data.lamp.iter().enumerate() {
-            if !keep(Part::Lamp(i)) {
-                continue;
+        for (i, lamp) in description.lamps.iter().enumerate() {
+            if keep(Part::Lamp(i)) {
+                scene.lamp(lamp);
             }
-            let lit = lamps.get(i).copied().unwrap_or(false);
-            let [x, y, z] = lamp.position;
-            scene.shape(
-                &Placement::yaw(x, y, z, 0.0),
-                Shape::Sphere(0.035),
-                if lit {
-                    palette::LAMP_LIT
-                } else {
-                    palette::LAMP_DARK
-                },
-                lit,
-            );
-            // Its stand, down to the floor.
-            scene.shape(
-                &Placement::yaw(x, y, z / 2.0, 0.0),
-                Shape::Cylinder {
-                    radius: 0.008,
-                    length: z,
-                },
-                palette::LAMP_DARK,
-                false,
-            );
         }
-        if let Some(dock) = data.dock.as_ref().filter(|_| keep(Part::Dock)) {
-            let f = dock.facing.to_radians();
-            let (c, s) = (f.cos(), f.sin());
-            let center = [
-                dock.position[0] - c * dock.depth / 2.0,
-                dock.position[1] - s * dock.depth / 2.0,
-            ];
-            scene.shape(
-                &Placement::yaw(center[0], center[1], dock.height / 2.0, f),
-                Shape::Box([dock.depth, dock.width, dock.height]),
-                palette::DOCK,
-                false,
-            );
-            // The emitter: a red lens on the face.
-            scene.shape(
-                &Placement::yaw(
-                    dock.position[0] + c * 0.004,
-                    dock.position[1] + s * 0.004,
-                    dock.emitter_height,
-                    f,
-                ),
-                Shape::Box([0.008, 0.04, 0.03]),
-                palette::EMITTER,
-                true,
-            );
+        if let Some(dock) = description.dock.as_ref().filter(|_| keep(Part::Dock)) {
+            scene.dock(dock);
         }
-        for (i, o) in data.obstacle.iter().enumerate() {
+        for (i, o) in description.obstacles.iter().enumerate() {
             if !keep(Part::Obstacle(i)) {
                 continue;
             }
@@ -286,7 +232,7 @@ impl Scene {
                     o.center[0],
                     o.center[1],
                     o.size[2] / 2.0,
-                    o.yaw.to_radians(),
+                    o.yaw_deg.to_radians(),
                 ),
                 Shape::Box(o.size),
                 palette::OBSTACLE,
@@ -294,6 +240,58 @@ impl Scene {
             );
         }
         scene
+    }
+
+    /// A lamp, lit or dark, on its stand.
+    fn lamp(&mut self, lamp: &LampLook) {
+        let [x, y, z] = lamp.position;
+        self.shape(
+            &Placement::yaw(x, y, z, 0.0),
+            Shape::Sphere(0.035),
+            if lamp.lit {
+                palette::LAMP_LIT
+            } else {
+                palette::LAMP_DARK
+            },
+            lamp.lit,
+        );
+        // Its stand, down to the floor.
+        self.shape(
+            &Placement::yaw(x, y, z / 2.0, 0.0),
+            Shape::Cylinder {
+                radius: 0.008,
+                length: z,
+            },
+            palette::LAMP_DARK,
+            false,
+        );
+    }
+
+    /// The dock, and the emitter's red lens on its face.
+    fn dock(&mut self, dock: &DockLook) {
+        let f = dock.facing_deg.to_radians();
+        let (c, s) = (f.cos(), f.sin());
+        let center = [
+            dock.position[0] - c * dock.depth / 2.0,
+            dock.position[1] - s * dock.depth / 2.0,
+        ];
+        self.shape(
+            &Placement::yaw(center[0], center[1], dock.height / 2.0, f),
+            Shape::Box([dock.depth, dock.width, dock.height]),
+            palette::DOCK,
+            false,
+        );
+        self.shape(
+            &Placement::yaw(
+                dock.position[0] + c * 0.004,
+                dock.position[1] + s * 0.004,
+                dock.emitter_height,
+                f,
+            ),
+            Shape::Box([0.008, 0.04, 0.03]),
+            palette::EMITTER,
+            true,
+        );
     }
 
     /// Adds a robot's visuals at `pose` (on the floor, turned by `pose.theta` about z).
@@ -492,14 +490,24 @@ pub struct RobotVisual {
 impl RobotVisual {
     /// The bundled Critterbot, `urdf/critterbot.urdf`.
     pub fn critterbot() -> Self {
-        Self::from_urdf_str(crate::sim::CRITTERBOT_URDF, "urdf/critterbot.urdf")
+        Self::from_urdf_str(CRITTERBOT_URDF, "urdf/critterbot.urdf")
             .expect("the bundled URDF is drawable (checked by its tests)")
     }
 
     /// The bundled iRobot Create, `urdf/create.urdf`.
     pub fn create() -> Self {
-        Self::from_urdf_str(crate::sim::CREATE_URDF, "urdf/create.urdf")
+        Self::from_urdf_str(CREATE_URDF, "urdf/create.urdf")
             .expect("the bundled URDF is drawable (checked by its tests)")
+    }
+
+    /// The bundled looks of `body`, read once.
+    pub fn bundled(body: RobotBody) -> &'static Self {
+        static CRITTERBOT: OnceLock<RobotVisual> = OnceLock::new();
+        static CREATE: OnceLock<RobotVisual> = OnceLock::new();
+        match body {
+            RobotBody::Critterbot => CRITTERBOT.get_or_init(Self::critterbot),
+            RobotBody::Create => CREATE.get_or_init(Self::create),
+        }
     }
 
     /// Reads a URDF file.
@@ -628,10 +636,47 @@ impl RobotVisual {
 mod tests {
     use super::*;
 
+    /// A 2 × 2 m pen with a strip of tape, a lit lamp and the dock.
+    fn a_pen() -> SceneDescription {
+        let wood = SurfaceLook {
+            name: "wood".into(),
+            reflectance: 0.6,
+            lifted: false,
+        };
+        SceneDescription {
+            size: [2.0, 2.0],
+            floor: wood,
+            patches: Vec::new(),
+            tape: vec![crate::robot::TapeStrip {
+                from: [0.5, 0.5],
+                to: [1.5, 0.5],
+                width: 0.05,
+                reflectance: 0.05,
+            }],
+            walls: crate::robot::Walls {
+                height: 0.3,
+                thickness: 0.02,
+            },
+            lamps: vec![LampLook {
+                position: [1.0, 1.9, 0.4],
+                lit: true,
+            }],
+            dock: Some(DockLook {
+                position: [0.0, 1.0],
+                facing_deg: 0.0,
+                width: 0.3,
+                depth: 0.1,
+                height: 0.1,
+                emitter_height: 0.05,
+            }),
+            obstacles: Vec::new(),
+            robots: Vec::new(),
+        }
+    }
+
     #[test]
     fn the_pen_and_the_critterbot_make_triangles() {
-        let pen = Pen::rlai();
-        let scene = Scene::from_pen(&pen);
+        let scene = Scene::from_description(&a_pen());
         // Floor 2, tape 12, walls 48, lamp and stand, dock and emitter 24.
         assert!(scene.triangles() > 100, "{}", scene.triangles());
         let robot = RobotVisual::critterbot();
@@ -639,6 +684,10 @@ mod tests {
         assert!(RobotVisual::create().triangles() > 100);
         let with = scene.clone().with_robot(&robot, Pose2::new(1.0, 1.0, 0.0));
         assert_eq!(with.triangles(), scene.triangles() + robot.triangles());
+        let described = Scene::from_description(
+            &a_pen().with_robot(RobotBody::Critterbot, Pose2::new(1.0, 1.0, 0.0)),
+        );
+        assert_eq!(described, with);
         // The robot sits where it was put: its vertices surround (1, 1).
         let added = &with.vertices()[scene.vertices().len()..];
         let mean_x = added.iter().map(|v| v.position[0]).sum::<f32>() / added.len() as f32;

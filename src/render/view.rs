@@ -5,61 +5,7 @@
 use nalgebra::{Matrix4, Orthographic3, Perspective3, Point3, Vector3};
 
 use super::error::RenderError;
-use crate::sim::Pose2;
-
-/// A camera in the pen frame: where it is, where it looks, which way is up in its image, and
-/// its vertical field of view; `width` × `height` pixels.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CameraPose {
-    pub position: [f64; 3],
-    pub forward: [f64; 3],
-    pub up: [f64; 3],
-    pub vertical_fov_deg: f64,
-    pub width: u32,
-    pub height: u32,
-}
-
-impl CameraPose {
-    /// A camera mounted on a robot at `pose`: `mount` is its position in the robot's base
-    /// frame (x forward, y left, z up from the floor), looking forward and `pitch_deg` down.
-    pub fn on_robot(pose: Pose2, mount: [f64; 3], pitch_deg: f64, width: u32, height: u32) -> Self {
-        let (s, c) = pose.theta.sin_cos();
-        let (sp, cp) = pitch_deg.to_radians().sin_cos();
-        Self {
-            position: [
-                pose.x + c * mount[0] - s * mount[1],
-                pose.y + s * mount[0] + c * mount[1],
-                mount[2],
-            ],
-            forward: [c * cp, s * cp, -sp],
-            up: [c * sp, s * sp, cp],
-            vertical_fov_deg: 45.0,
-            width,
-            height,
-        }
-    }
-
-    /// A front camera for the Critterbot, which had none (the Create's is
-    /// `crate::sim::SimCreate::camera_pose`): 160 × 120 pixels like the Create's, from the
-    /// front of the body, 0.2 m up, looking forward and 5° down.
-    pub fn critterbot_front(pose: Pose2) -> Self {
-        Self::on_robot(pose, [0.165, 0.0, 0.2], 5.0, 160, 120)
-    }
-}
-
-/// The simulated Create's camera (`crate::sim::SimCreate::camera_pose`).
-impl From<crate::sim::CameraPose> for CameraPose {
-    fn from(c: crate::sim::CameraPose) -> Self {
-        Self {
-            position: c.position,
-            forward: c.forward,
-            up: c.up,
-            vertical_fov_deg: c.vertical_fov_deg,
-            width: c.width,
-            height: c.height,
-        }
-    }
-}
+use crate::robot::{CameraPose, Pose2};
 
 /// How to look at the scene.
 #[derive(Clone, Copy, Debug, PartialEq)]

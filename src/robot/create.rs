@@ -12,6 +12,10 @@
 use super::command::{ActionSet, Command};
 use super::legend::{ChannelSpec, Legend};
 
+/// The iRobot Create's body, wheels and sensor mounts: `urdf/create.urdf` (the simulator's
+/// model and a renderer's looks both read it).
+pub const CREATE_URDF: &str = include_str!("../../urdf/create.urdf");
+
 /// The Create's stream period: the OI sends a stream packet every 15 ms.
 pub const CREATE_CYCLE_SECONDS: f64 = 0.015;
 

@@ -18,6 +18,10 @@
 use super::command::{ActionSet, Command};
 use super::legend::{ChannelSpec, Legend};
 
+/// The Critterbot's body, wheels and sensor mounts: `urdf/critterbot.urdf` (the simulator's
+/// model and a renderer's looks both read it).
+pub const CRITTERBOT_URDF: &str = include_str!("../../urdf/critterbot.urdf");
+
 /// The Critterbot's sensor cycle: every reading is refreshed every 10 ms (thesis §3.3).
 pub const CRITTERBOT_CYCLE_SECONDS: f64 = 0.01;
 

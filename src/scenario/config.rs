@@ -73,17 +73,8 @@ pub struct PredictionInput {
     pub range: ChannelRange,
 }
 
-/// A scripted change of the simulated world.
-#[derive(Clone, Debug, PartialEq)]
-pub enum WorldEvent {
-    LampOff,
-    LampOn,
-    AddLoad,
-    RemoveLoad,
-    ChangeFloor(String),
-    /// A fully charged battery is put in.
-    ReplaceBattery,
-}
+/// A scripted change of the simulated world (it crosses the robot seam).
+pub use crate::robot::WorldEvent;
 
 /// What happens at a scheduled tick.
 #[derive(Clone, Debug, PartialEq)]

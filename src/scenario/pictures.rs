@@ -94,7 +94,7 @@ impl Painter {
             SimulatedKind::Critterbot => &self.critterbot,
             SimulatedKind::Create => &self.create,
         };
-        Scene::from_world(sim.world).with_robot(robot, sim.pose)
+        Scene::pen(&sim.world.scene()).with_robot(robot, sim.pose)
     }
 
     /// Draws `sim` from `view` into `width` × `height` pixels (a camera view: the camera's own

@@ -7,40 +7,60 @@ use std::sync::Arc;
 
 use super::config::WorldEvent;
 use super::log::LogData;
-use crate::robot::{ActionSet, Command, Legend, Observation, Robot, RobotError, ScriptedRobot};
+use crate::robot::{
+    ActionSet, Command, Landmark, Legend, Observation, Robot, RobotError, ScriptedRobot,
+    SimulatedRobot,
+};
 use crate::sim::Pose2;
 
 /// A robot as a scenario drives it: a [`Robot`], plus the scripted changes of its world
-/// (`[[events]]` such as `lamp_off`), which only a simulated robot can carry out.
+/// (`[[events]]` such as `lamp_off`) and the ground truth that only a simulated robot has
+/// ([`SimulatedRobot`]).
 pub trait ScenarioRobot: Robot {
+    /// The robot as a simulated one, where it is one.
+    fn simulated(&self) -> Option<&dyn SimulatedRobot> {
+        None
+    }
+
+    /// The robot as a simulated one, where it is one, to change its world.
+    fn simulated_mut(&mut self) -> Option<&mut dyn SimulatedRobot> {
+        None
+    }
+
     /// Carries out a scripted change of the world, at the start of a tick.
     fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
-        Err(RobotError::Device {
-            robot: self.legend().robot().to_owned(),
-            message: format!("{event:?} changes a simulated world, and this robot is not one"),
-        })
+        match self.simulated_mut() {
+            Some(robot) => robot.apply(event),
+            None => Err(RobotError::Device {
+                robot: self.legend().robot().to_owned(),
+                message: format!("{event:?} changes a simulated world, and this robot is not one"),
+            }),
+        }
     }
 
     /// Where the robot is, in the world's frame (m, radians): ground truth that only a
     /// simulated robot knows, for reports (trajectories) and control tests. The learner never
     /// sees it.
     fn pose(&self) -> Option<Pose2> {
-        None
+        self.simulated().map(|robot| robot.pose())
     }
 
     /// Picks the robot up and puts it down at `pose`, at rest (the start of a test episode).
     fn place(&mut self, pose: Pose2) -> Result<(), RobotError> {
-        Err(RobotError::Device {
-            robot: self.legend().robot().to_owned(),
-            message: format!("cannot be put at {pose:?}: only a simulated robot can be placed"),
-        })
+        match self.simulated_mut() {
+            Some(robot) => robot.place(pose),
+            None => Err(RobotError::Device {
+                robot: self.legend().robot().to_owned(),
+                message: format!("cannot be put at {pose:?}: only a simulated robot can be placed"),
+            }),
+        }
     }
 
     /// The floor position of a landmark of the world (`lamp`, `dock`, `centre`), m.
     fn landmark(&self, name: &str) -> Option<[f64; 2]> {
-        let _ = name;
-        None
+        self.simulated()?.landmark(Landmark::from_name(name)?)
     }
+
     /// The simulated world and where the robot is in it, read-only, for pictures; `None` for a
     /// robot that is not simulated.
     fn sim_view(&self) -> Option<SimView<'_>> {
@@ -57,6 +77,18 @@ pub struct SimView<'a> {
     pub kind: SimulatedKind,
     /// Its front camera, where it has one (the Create); the Critterbot gets a stand-in.
     pub camera: Option<crate::render::CameraPose>,
+}
+
+impl<'a> SimView<'a> {
+    /// The view of `robot`, of kind `kind`, in `world`.
+    fn of(robot: &dyn SimulatedRobot, world: &'a crate::sim::World, kind: SimulatedKind) -> Self {
+        Self {
+            world,
+            pose: robot.pose(),
+            kind,
+            camera: robot.camera(),
+        }
+    }
 }
 
 impl ScenarioRobot for ScriptedRobot {}
@@ -372,118 +404,30 @@ impl Robot for ReplayRobot {
 
 /// The simulated Critterbot carries out the world events of a scenario.
 impl ScenarioRobot for crate::sim::SimCritterbot {
-    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
-        let device = |message: String| RobotError::Device {
-            robot: "critterbot".into(),
-            message,
-        };
-        let result = match event {
-            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
-            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
-            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
-            WorldEvent::ReplaceBattery => {
-                self.replace_battery();
-                Ok(())
-            }
-            WorldEvent::AddLoad | WorldEvent::RemoveLoad => {
-                return Err(device(format!(
-                    "{event:?} changes the Create's cargo, and this is the Critterbot"
-                )));
-            }
-        };
-        result.map_err(|e| device(e.to_string()))
+    fn simulated(&self) -> Option<&dyn SimulatedRobot> {
+        Some(self)
     }
 
-    fn pose(&self) -> Option<Pose2> {
-        Some(crate::sim::SimCritterbot::pose(self))
-    }
-
-    fn place(&mut self, pose: Pose2) -> Result<(), RobotError> {
-        self.set_pose(pose).map_err(|e| RobotError::Device {
-            robot: "critterbot".into(),
-            message: e.to_string(),
-        })
-    }
-
-    fn landmark(&self, name: &str) -> Option<[f64; 2]> {
-        sim_landmark(self.world(), name)
+    fn simulated_mut(&mut self) -> Option<&mut dyn SimulatedRobot> {
+        Some(self)
     }
 
     fn sim_view(&self) -> Option<SimView<'_>> {
-        Some(SimView {
-            world: self.world(),
-            pose: self.pose(),
-            kind: SimulatedKind::Critterbot,
-            camera: None,
-        })
+        Some(SimView::of(self, self.world(), SimulatedKind::Critterbot))
     }
 }
 
-/// A landmark of a simulated world on its floor plan: the first lamp, the dock's face, the
-/// centre of the pen.
-pub fn sim_landmark(world: &crate::sim::World, name: &str) -> Option<[f64; 2]> {
-    let pen = world.pen();
-    match name {
-        "lamp" => pen
-            .data()
-            .lamp
-            .first()
-            .map(|l| [l.position[0], l.position[1]]),
-        "dock" => pen.data().dock.as_ref().map(|d| d.position),
-        "centre" => {
-            let [w, h] = pen.size();
-            Some([w / 2.0, h / 2.0])
-        }
-        _ => None,
-    }
-}
-
-/// The simulated Create carries out the world events of a scenario: the lamp, the floor, the
-/// battery, and the thesis's load in its cargo bay (§9: 5 lb, `create.load_mass` of its
-/// configuration).
+/// The simulated Create carries out the world events of a scenario, its load included.
 impl ScenarioRobot for crate::sim::SimCreate {
-    fn apply(&mut self, event: &WorldEvent) -> Result<(), RobotError> {
-        let result = match event {
-            WorldEvent::LampOff => self.world_mut().set_lamp(0, false),
-            WorldEvent::LampOn => self.world_mut().set_lamp(0, true),
-            WorldEvent::ChangeFloor(name) => self.world_mut().set_floor(Some(name)),
-            WorldEvent::AddLoad => {
-                let load = self.config().create.load_mass;
-                self.set_cargo_mass(load)
-            }
-            WorldEvent::RemoveLoad => self.set_cargo_mass(0.0),
-            WorldEvent::ReplaceBattery => {
-                self.replace_battery();
-                Ok(())
-            }
-        };
-        result.map_err(|e| RobotError::Device {
-            robot: "create".into(),
-            message: e.to_string(),
-        })
+    fn simulated(&self) -> Option<&dyn SimulatedRobot> {
+        Some(self)
     }
 
-    fn pose(&self) -> Option<Pose2> {
-        Some(crate::sim::SimCreate::pose(self))
-    }
-
-    fn place(&mut self, pose: Pose2) -> Result<(), RobotError> {
-        self.set_pose(pose).map_err(|e| RobotError::Device {
-            robot: "create".into(),
-            message: e.to_string(),
-        })
-    }
-
-    fn landmark(&self, name: &str) -> Option<[f64; 2]> {
-        sim_landmark(self.world(), name)
+    fn simulated_mut(&mut self) -> Option<&mut dyn SimulatedRobot> {
+        Some(self)
     }
 
     fn sim_view(&self) -> Option<SimView<'_>> {
-        Some(SimView {
-            world: self.world(),
-            pose: crate::sim::SimCreate::pose(self),
-            kind: SimulatedKind::Create,
-            camera: Some(self.camera_pose().into()),
-        })
+        Some(SimView::of(self, self.world(), SimulatedKind::Create))
     }
 }

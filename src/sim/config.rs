@@ -11,20 +11,7 @@ use super::create_config::CreateParams;
 use super::error::SimError;
 use super::motor::{MotorParams, PidParams, ThermalParams};
 
-/// A pose on the floor: m, m, rad counter-clockwise from east.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Pose2 {
-    pub x: f64,
-    pub y: f64,
-    pub theta: f64,
-}
-
-impl Pose2 {
-    pub fn new(x: f64, y: f64, theta: f64) -> Self {
-        Self { x, y, theta }
-    }
-}
+pub use crate::robot::Pose2;
 
 /// Gaussian noise, one standard deviation per channel group, in the channel's unit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -61,8 +61,8 @@ use super::motor::Pid;
 use super::pen::Pen;
 use super::world::{PHYSICS_STEP, World};
 use crate::robot::{
-    ActionSet, CREATE_CYCLE_SECONDS, CREATE_MAX_WHEEL_VELOCITY, ChannelKind, Command, Legend,
-    Observation, Robot, RobotError, create_actions, create_legend,
+    ActionSet, CREATE_CYCLE_SECONDS, CREATE_MAX_WHEEL_VELOCITY, CameraPose, ChannelKind, Command,
+    Legend, Observation, Robot, RobotError, create_actions, create_legend,
 };
 
 /// Contacts within this angle either side of straight ahead press both bumpers, degrees.
@@ -86,20 +86,6 @@ const CAMERA_WIDTH: u32 = 160;
 const CAMERA_HEIGHT: u32 = 120;
 /// A webcam's vertical field of view, degrees.
 const CAMERA_VERTICAL_FOV_DEG: f64 = 45.0;
-
-/// Where the Create's camera is and where it looks, for a renderer: world frame (the pen's: x
-/// east, y north, z up), metres.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CameraPose {
-    pub position: [f64; 3],
-    /// The unit direction of the optical axis.
-    pub forward: [f64; 3],
-    /// The unit direction of the image's up, perpendicular to `forward`.
-    pub up: [f64; 3],
-    pub vertical_fov_deg: f64,
-    pub width: u32,
-    pub height: u32,
-}
 
 /// The channel positions in the Create's legend, looked up once by name.
 #[derive(Clone, Debug)]

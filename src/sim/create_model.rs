@@ -18,8 +18,7 @@ use rapier3d::prelude::{Collider, RigidBody};
 use super::error::SimError;
 use super::model::{Mount, UrdfTree, V3};
 
-/// The bundled Create, `urdf/create.urdf`.
-pub const CREATE_URDF: &str = include_str!("../../urdf/create.urdf");
+pub use crate::robot::CREATE_URDF;
 
 /// One drive wheel of the Create, in the base frame.
 #[derive(Clone, Copy, Debug, PartialEq)]

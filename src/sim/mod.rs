@@ -25,6 +25,9 @@
 //!   the Home Base's beacon codes, odometry, a battery that drains and charges on the dock, all
 //!   in 15 ms packets; [`CameraPose`] is where its camera looks, for a renderer. Its parameters
 //!   are [`SimConfig`]'s `create` table ([`CreateParams`]).
+//! - Both robots implement [`SimulatedRobot`](crate::robot::SimulatedRobot): the scripted
+//!   world events, their pose, the pen's landmarks, and the scene a renderer draws
+//!   ([`World::scene`], [`Pen::scene`]).
 //! - [`RightWallFollower`], [`RandomWithPersistence`] and [`RecoverToCentre`] (thesis §8.4.1)
 //!   are behaviours that need only the observation (and an RNG).
 //!
@@ -43,6 +46,7 @@ mod error;
 mod model;
 mod motor;
 mod pen;
+mod seam;
 mod sensors;
 mod world;
 
@@ -51,7 +55,7 @@ pub use behaviour::{
     RandomWithPersistence, RecoverToCentre, RecoveryParams, RightWallFollower, WallFollowerParams,
 };
 pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
-pub use create::{BUMPER_FORCE, BUMPER_OVERLAP_DEG, CameraPose, SimCreate};
+pub use create::{BUMPER_FORCE, BUMPER_OVERLAP_DEG, SimCreate};
 pub use create_config::{
     BeaconParams, CliffSensorParams, CreateNoiseParams, CreateParams, WallSensorParams,
 };
@@ -65,3 +69,6 @@ pub use pen::{
     PenData, RLAI_PEN_TOML, RegionData, RoomData, RoomSwitch, SurfaceData, TapeData, WallData,
 };
 pub use world::{PHYSICS_STEP, World};
+
+/// Where a camera is and where it looks, and a pose on the floor: the robot seam's.
+pub use crate::robot::CameraPose;

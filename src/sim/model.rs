@@ -19,8 +19,7 @@ use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 use super::error::SimError;
 use crate::robot::CRITTERBOT_WHEEL_ANGLES_DEG;
 
-/// The bundled Critterbot, `urdf/critterbot.urdf`.
-pub const CRITTERBOT_URDF: &str = include_str!("../../urdf/critterbot.urdf");
+pub use crate::robot::CRITTERBOT_URDF;
 
 /// A 3-vector, f64.
 pub(crate) type V3 = [f64; 3];
