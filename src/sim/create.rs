@@ -47,13 +47,13 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use rapier3d::math::{Pose, Rotation, Vector};
-use rapier3d::prelude::{ColliderHandle, MassProperties, QueryFilter, RigidBodyHandle};
+use rapier3d::math::Vector;
+use rapier3d::prelude::{ColliderHandle, MassProperties, RigidBodyHandle};
 
 use super::battery::{Battery, ChargeState};
+use super::chassis::{Chassis, GRAVITY, wrap};
 use super::config::{Pose2, SimConfig};
 use super::create_model::CreateModel;
-use super::critterbot::{GRAVITY, wrap};
 use super::drive::solve3;
 use super::error::SimError;
 use super::model::V3;
@@ -188,9 +188,9 @@ pub struct SimCreate {
     legend: Legend,
     actions: ActionSet,
     config: SimConfig,
-    world: World,
+    /// The body in its world, and the physics steps so far.
+    chassis: Chassis,
     model: CreateModel,
-    body: RigidBodyHandle,
     colliders: Vec<ColliderHandle>,
     channels: Channels,
     /// Each wheel's effective rim radius (with the realism spread), m.
@@ -200,8 +200,6 @@ pub struct SimCreate {
     /// The chassis's own mass properties (the URDF's, which rapier-urdf hands the body as its
     /// additional mass, the colliders having no density); a load is added to them.
     chassis_mass: MassProperties,
-    /// Physics steps so far.
-    steps: u64,
     steps_per_control: u64,
     steps_per_cycle: u64,
     /// The requested wheel velocities (Drive Direct), left then right, mm/s.
@@ -235,7 +233,7 @@ impl std::fmt::Debug for SimCreate {
             .field("time", &self.time())
             .field("pose", &self.pose())
             .field("cargo", &self.cargo)
-            .field("world", &self.world)
+            .field("world", &self.chassis.world)
             .finish_non_exhaustive()
     }
 }
@@ -257,21 +255,13 @@ impl SimCreate {
         config.check_for_create()?;
         let legend = create_legend();
         let channels = Channels::new(&legend).expect("the Create legend has every channel");
-        let mut world = World::new(pen);
+        let world = World::new(pen);
         let room = world.pen().data().room.temperature;
-
-        let mut body = model.body().clone();
-        body.set_position(pose_to_rapier(config.start), false);
-        let handle = world.physics_mut().insert_body(body);
-        let colliders = model
-            .colliders()
-            .iter()
-            .map(|c| world.physics_mut().insert_collider(c.clone(), Some(handle)))
-            .collect();
-        world.physics_mut().detect_collisions(&(), &());
+        let (mut chassis, colliders) =
+            Chassis::new(world, model.body().clone(), model.colliders(), config.start);
         let chassis_mass = {
-            let physics = world.physics_mut();
-            let rb = &mut physics.bodies[handle];
+            let physics = chassis.world.physics_mut();
+            let rb = &mut physics.bodies[chassis.body];
             rb.recompute_mass_properties_from_colliders(&physics.colliders);
             rb.mass_properties().local_mprops
         };
@@ -288,14 +278,12 @@ impl SimCreate {
         let mut robot = Self {
             legend,
             actions: create_actions(),
-            world,
-            body: handle,
+            chassis,
             colliders,
             channels,
             radii,
             cargo: 0.0,
             chassis_mass,
-            steps: 0,
             steps_per_control,
             steps_per_cycle,
             target: [0.0; 2],
@@ -316,33 +304,10 @@ impl SimCreate {
             model,
             config,
         };
-        robot.check_clear()?;
-        robot.docked = robot.contacts_on_dock();
+        robot.chassis.check_clear()?;
+        robot.docked = robot.chassis.contacts_on_dock(&robot.model.charge_contacts);
         robot.dropped = robot.supports_lifted();
         Ok(robot)
-    }
-
-    /// Errors when the body overlaps anything fixed.
-    fn check_clear(&self) -> Result<(), SimError> {
-        let physics = self.world.physics();
-        let query = physics
-            .query_pipeline_with_filter(QueryFilter::default().exclude_rigid_body(self.body));
-        for &ch in &self.colliders {
-            let c = &physics.colliders[ch];
-            if query
-                .intersect_shape(*c.position(), c.shape())
-                .next()
-                .is_some()
-            {
-                let p = self.pose();
-                return Err(SimError::config(
-                    "start",
-                    format!("({:.3}, {:.3}, {:.3} rad)", p.x, p.y, p.theta),
-                    "the robot there overlaps a wall, the dock or an obstacle",
-                ));
-            }
-        }
-        Ok(())
     }
 
     /// The configuration it was built with.
@@ -352,12 +317,12 @@ impl SimCreate {
 
     /// The pen, its rapier world, lamps and room light.
     pub fn world(&self) -> &World {
-        &self.world
+        &self.chassis.world
     }
 
     /// The pen's changeable state: lamps, room light, floor (see [`World`]).
     pub fn world_mut(&mut self) -> &mut World {
-        &mut self.world
+        &mut self.chassis.world
     }
 
     /// The robot's body, wheels and sensor mounts.
@@ -367,32 +332,23 @@ impl SimCreate {
 
     /// The chassis's rapier handle in [`world`](Self::world)'s physics.
     pub fn body_handle(&self) -> RigidBodyHandle {
-        self.body
+        self.chassis.body
     }
 
     /// Simulated seconds since the start.
     pub fn time(&self) -> f64 {
-        self.steps as f64 * PHYSICS_STEP
+        self.chassis.time()
     }
 
     /// Where the robot is: the base frame's origin (the middle of the axle) on the floor, and
     /// its heading. Ground truth, for tests, reports and the renderer; the learner never sees it.
     pub fn pose(&self) -> Pose2 {
-        let body = &self.world.physics().bodies[self.body];
-        let t = body.translation();
-        let forward = *body.rotation() * Vector::X;
-        Pose2::new(
-            f64::from(t.x),
-            f64::from(t.y),
-            f64::from(forward.y).atan2(f64::from(forward.x)),
-        )
+        self.chassis.pose()
     }
 
     /// The chassis's velocity: world-frame m/s of the base origin and rad/s.
     pub fn velocity(&self) -> [f64; 3] {
-        let body = &self.world.physics().bodies[self.body];
-        let v = body.velocity_at_point(body.translation());
-        [f64::from(v.x), f64::from(v.y), f64::from(body.angvel().z)]
+        self.chassis.velocity()
     }
 
     /// Picks the robot up and puts it down at `pose`, at rest. Errors: it would overlap
@@ -407,23 +363,11 @@ impl SimCreate {
                 return Err(SimError::config(field, v, "it must be finite"));
             }
         }
-        let before = self.pose();
-        let place = |world: &mut World, body: RigidBodyHandle, p: Pose2| {
-            let rb = &mut world.physics_mut().bodies[body];
-            rb.set_position(pose_to_rapier(p), true);
-            rb.set_linvel(Vector::ZERO, true);
-            rb.set_angvel(Vector::ZERO, true);
-            world.physics_mut().detect_collisions(&(), &());
-        };
-        place(&mut self.world, self.body, pose);
-        if let Err(e) = self.check_clear() {
-            place(&mut self.world, self.body, before);
-            return Err(e);
-        }
+        self.chassis.set_pose(pose)?;
         self.omega = [0.0; 2];
         self.setpoint = [0.0; 2];
         self.pids = [Pid::default(); 2];
-        self.docked = self.contacts_on_dock();
+        self.docked = self.chassis.contacts_on_dock(&self.model.charge_contacts);
         self.dropped = self.supports_lifted();
         Ok(())
     }
@@ -457,8 +401,8 @@ impl SimCreate {
         } else {
             self.chassis_mass
         };
-        let physics = self.world.physics_mut();
-        let rb = &mut physics.bodies[self.body];
+        let physics = self.chassis.world.physics_mut();
+        let rb = &mut physics.bodies[self.chassis.body];
         rb.set_additional_mass_properties(props, true);
         rb.recompute_mass_properties_from_colliders(&physics.colliders);
         Ok(())
@@ -469,9 +413,9 @@ impl SimCreate {
         let pose = self.pose();
         let c = &self.model.camera;
         CameraPose {
-            position: to_world(&pose, c.position),
-            forward: dir_to_world(&pose, c.forward),
-            up: dir_to_world(&pose, c.up),
+            position: pose.point_to_world(c.position),
+            forward: pose.direction_to_world(c.forward),
+            up: pose.direction_to_world(c.up),
             vertical_fov_deg: CAMERA_VERTICAL_FOV_DEG,
             width: CAMERA_WIDTH,
             height: CAMERA_HEIGHT,
@@ -526,35 +470,16 @@ impl SimCreate {
         let pose = self.pose();
         let m = &self.model;
         [m.wheels[0].contact, m.wheels[1].contact, m.caster].map(|p| {
-            let at = to_world(&pose, p);
-            self.world.surface_at(at[0], at[1]).lifted
+            let at = pose.point_to_world(p);
+            self.chassis.world.surface_at(at[0], at[1]).lifted
         })
-    }
-
-    /// Whether the charging contacts touch the dock's plate, facing it.
-    fn contacts_on_dock(&self) -> bool {
-        let Some(dock) = &self.world.pen().data().dock else {
-            return false;
-        };
-        let pose = self.pose();
-        let p = to_world(&pose, self.model.charge_contacts.position);
-        let h = dir_to_world(&pose, self.model.charge_contacts.direction);
-        let f = dock.facing.to_radians();
-        let (fx, fy) = (f.cos(), f.sin());
-        let (dx, dy) = (p[0] - dock.position[0], p[1] - dock.position[1]);
-        let along = dx * fx + dy * fy;
-        let across = -dx * fy + dy * fx;
-        let facing = -(h[0] * fx + h[1] * fy);
-        (-0.01..=0.03).contains(&along)
-            && across.abs() <= (dock.width / 2.0 - 0.03).max(0.01)
-            && facing >= 30f64.to_radians().cos()
     }
 
     /// Whether the bumper's left and right halves are pressed now: a contact on the front of the
     /// body that pushed back with at least [`BUMPER_FORCE`] during the last step (the contact
     /// solver's impulse), on the side its normal points to.
     fn bumper_contacts(&self) -> [bool; 2] {
-        let physics = self.world.physics();
+        let physics = self.chassis.world.physics();
         let pose = self.pose();
         let mut pressed = [false; 2];
         let overlap = BUMPER_OVERLAP_DEG.to_radians();
@@ -616,17 +541,7 @@ impl SimCreate {
         let motor = &p.motor;
         let pose = self.pose();
         let (total, com, inertia) = self.mass_properties();
-        let u0 = {
-            let body = &self.world.physics().bodies[self.body];
-            let v = body.linvel();
-            let (s, c) = pose.theta.sin_cos();
-            let (vx, vy) = (f64::from(v.x), f64::from(v.y));
-            [
-                c * vx + s * vy,
-                -s * vx + c * vy,
-                f64::from(body.angvel().z),
-            ]
-        };
+        let u0 = self.chassis.local_velocity(&pose);
 
         // The firmware's velocity controller, limited by the pack.
         let bus = self.battery.bus_voltage;
@@ -650,8 +565,8 @@ impl SimCreate {
         self.dropped = self.supports_lifted();
         let supports = [m.wheels[0].contact, m.wheels[1].contact, m.caster];
         let surfaces: [_; 3] = std::array::from_fn(|k| {
-            let at = to_world(&pose, supports[k]);
-            self.world.surface_at(at[0], at[1]).clone()
+            let at = pose.point_to_world(supports[k]);
+            self.chassis.world.surface_at(at[0], at[1]).clone()
         });
         for k in 0..3 {
             if surfaces[k].lifted {
@@ -765,7 +680,7 @@ impl SimCreate {
         }
 
         {
-            let body = &mut self.world.physics_mut().bodies[self.body];
+            let body = self.chassis.rigid_body_mut();
             body.reset_forces(true);
             body.reset_torques(true);
             if self.dropped.iter().all(|&d| d) {
@@ -786,16 +701,16 @@ impl SimCreate {
                 body.add_torque(Vector::new(0.0, 0.0, f[2] as f32), true);
             }
         }
-        self.world.step();
+        self.chassis.world.step();
         self.omega = omega;
 
         // Power and the pack's temperature.
         let power: f64 = (0..2)
             .map(|i| (self.applied[i] * self.current[i]).max(0.0))
             .sum();
-        self.docked = self.contacts_on_dock();
+        self.docked = self.chassis.contacts_on_dock(&self.model.charge_contacts);
         self.battery.advance(&p.battery, power, self.docked, dt);
-        let room = self.world.pen().data().room.temperature;
+        let room = self.chassis.world.pen().data().room.temperature;
         let heat = self.battery.current.powi(2) * p.battery.internal_resistance;
         let target = room + heat * p.battery_thermal_resistance;
         let decay = (-dt / (p.battery_heat_capacity * p.battery_thermal_resistance)).exp();
@@ -808,9 +723,10 @@ impl SimCreate {
         let pressed = self.bumper_contacts();
         self.pressed[0] |= pressed[0];
         self.pressed[1] |= pressed[1];
-        self.steps += 1;
-        self.world.advance_environment(self.time(), dt);
-        if self.steps.is_multiple_of(self.steps_per_cycle) {
+        self.chassis.steps += 1;
+        let time = self.time();
+        self.chassis.world.advance_environment(time, dt);
+        if self.chassis.steps.is_multiple_of(self.steps_per_cycle) {
             self.close_packet();
         }
     }
@@ -839,7 +755,7 @@ impl SimCreate {
 
     /// The Home Base's beacon as the receiver decodes it now: red buoy, green buoy, force field.
     fn beacon(&self, pose: &Pose2) -> [bool; 3] {
-        let Some(dock) = &self.world.pen().data().dock else {
+        let Some(dock) = &self.chassis.world.pen().data().dock else {
             return [false; 3];
         };
         let b = &self.config.create.beacon;
@@ -850,14 +766,18 @@ impl SimCreate {
             dock.position[1] + 0.005 * axis[1],
             dock.emitter_height,
         ];
-        let receiver = to_world(pose, self.model.ir_receiver.position);
+        let receiver = pose.point_to_world(self.model.ir_receiver.position);
         let (dx, dy) = (receiver[0] - emitter[0], receiver[1] - emitter[1]);
         let distance = (dx * dx + dy * dy).sqrt();
         let ahead = axis[0] * dx + axis[1] * dy;
         if ahead <= 0.0 || distance > b.buoy_range.max(b.force_field_range) {
             return [false; 3];
         }
-        if !self.world.line_of_sight(receiver, emitter, Some(self.body)) {
+        if !self
+            .chassis
+            .world
+            .line_of_sight(receiver, emitter, Some(self.chassis.body))
+        {
             return [false; 3];
         }
         // Counter-clockwise from the dock's axis: the robot facing the dock has it on its right.
@@ -882,23 +802,24 @@ impl SimCreate {
         // The side wall sensor.
         let wall = &self.model.wall;
         let wall_clean = self
+            .chassis
             .world
             .cast_ray(
-                to_world(&pose, wall.position),
-                dir_to_world(&pose, wall.direction),
+                pose.point_to_world(wall.position),
+                pose.direction_to_world(wall.direction),
                 p.wall.range,
-                Some(self.body),
+                Some(self.chassis.body),
             )
             .map_or(0.0, |(d, cos)| {
                 p.wall.peak * cos * (1.0 - d / p.wall.range).max(0.0).powi(2)
             });
         // The cliff sensors.
         let cliff_clean: [(f64, bool); 4] = std::array::from_fn(|k| {
-            let at = to_world(&pose, self.model.cliff[k].position);
-            if self.world.surface_at(at[0], at[1]).lifted {
+            let at = pose.point_to_world(self.model.cliff[k].position);
+            if self.chassis.world.surface_at(at[0], at[1]).lifted {
                 (p.cliff.ambient, true)
             } else {
-                let reflectance = self.world.floor_reflectance(at[0], at[1]);
+                let reflectance = self.chassis.world.floor_reflectance(at[0], at[1]);
                 (p.cliff.white * reflectance + p.cliff.ambient, false)
             }
         });
@@ -980,29 +901,6 @@ impl SimCreate {
 /// A box of `kg` in the bay (about 15 × 20 cm): its own moment of inertia, kg·m².
 fn cargo_own_inertia(kg: f64) -> f64 {
     kg * (0.15f64.powi(2) + 0.20f64.powi(2)) / 12.0
-}
-
-fn pose_to_rapier(pose: Pose2) -> Pose {
-    Pose::from_parts(
-        Vector::new(pose.x as f32, pose.y as f32, 0.0),
-        Rotation::from_rotation_z(pose.theta as f32),
-    )
-}
-
-/// A base-frame point in the world, at `pose`.
-fn to_world(pose: &Pose2, p: V3) -> V3 {
-    let (s, c) = pose.theta.sin_cos();
-    [
-        pose.x + c * p[0] - s * p[1],
-        pose.y + s * p[0] + c * p[1],
-        p[2],
-    ]
-}
-
-/// A base-frame direction in the world, at `pose`.
-fn dir_to_world(pose: &Pose2, d: V3) -> V3 {
-    let (s, c) = pose.theta.sin_cos();
-    [c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]]
 }
 
 impl Robot for SimCreate {

@@ -12,14 +12,15 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use rapier3d::math::{Pose, Rotation, Vector};
-use rapier3d::prelude::{QueryFilter, RigidBodyHandle};
+use rapier3d::math::Vector;
+use rapier3d::prelude::RigidBodyHandle;
 
 use super::battery::{Battery, BatteryParams, ChargeState};
+use super::chassis::{Chassis, GRAVITY, wrap};
 use super::config::{Pose2, SimConfig};
 use super::drive::{self, WheelInput};
 use super::error::SimError;
-use super::model::{CritterbotModel, V3};
+use super::model::CritterbotModel;
 use super::motor::{self, Pid, Thermal};
 use super::pen::Pen;
 use super::world::{PHYSICS_STEP, World};
@@ -27,9 +28,6 @@ use crate::robot::{
     ActionSet, CRITTERBOT_CYCLE_SECONDS, CRITTERBOT_MAX_VOLTAGE, Command, Legend, Observation,
     Robot, RobotError, critterbot_actions, critterbot_legend,
 };
-
-/// Standard gravity, m/s².
-pub(crate) const GRAVITY: f64 = 9.80665;
 
 /// What the motors are asked to do this control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -112,9 +110,9 @@ pub struct SimCritterbot {
     pub(super) legend: Legend,
     actions: ActionSet,
     pub(super) config: SimConfig,
-    pub(super) world: World,
+    /// The body in its world, and the physics steps so far.
+    pub(super) chassis: Chassis,
     pub(super) model: CritterbotModel,
-    pub(super) body: RigidBodyHandle,
     pub(super) channels: Channels,
     rows: ([[f64; 3]; 3], [[f64; 3]; 3]),
     loads: [f64; 3],
@@ -124,8 +122,6 @@ pub struct SimCritterbot {
     /// The dock's pulse clock: its rate relative to nominal, and its phase at t = 0 (cycles).
     pub(super) dock_rate: f64,
     pub(super) dock_phase: f64,
-    /// Physics steps so far.
-    steps: u64,
     steps_per_control: u64,
     pub(super) steps_per_cycle: usize,
     /// Wheel speeds, rad/s.
@@ -149,18 +145,8 @@ impl std::fmt::Debug for SimCritterbot {
         f.debug_struct("SimCritterbot")
             .field("time", &self.time())
             .field("pose", &self.pose())
-            .field("world", &self.world)
+            .field("world", &self.chassis.world)
             .finish_non_exhaustive()
-    }
-}
-
-/// Wraps an angle into (−π, π].
-pub(super) fn wrap(angle: f64) -> f64 {
-    let a = angle.rem_euclid(std::f64::consts::TAU);
-    if a > std::f64::consts::PI {
-        a - std::f64::consts::TAU
-    } else {
-        a
     }
 }
 
@@ -176,18 +162,10 @@ impl SimCritterbot {
         config.check()?;
         let legend = critterbot_legend();
         let channels = Channels::new(&legend).expect("the Critterbot legend has every channel");
-        let mut world = World::new(pen);
+        let world = World::new(pen);
         let room = world.pen().data().room.temperature;
-
-        let mut body = model.body().clone();
-        body.set_position(Self::pose_to_rapier(config.start), false);
-        let handle = world.physics_mut().insert_body(body);
-        for collider in model.colliders() {
-            world
-                .physics_mut()
-                .insert_collider(collider.clone(), Some(handle));
-        }
-        world.physics_mut().detect_collisions(&(), &());
+        let (chassis, _) =
+            Chassis::new(world, model.body().clone(), model.colliders(), config.start);
 
         // Static wheel loads: Σ Nᵢ = m g, Σ Nᵢ pᵢ = m g c (the centre of mass over the
         // support triangle).
@@ -239,15 +217,13 @@ impl SimCritterbot {
             rows: drive::jacobians(&model),
             legend,
             actions: critterbot_actions(),
-            world,
-            body: handle,
+            chassis,
             channels,
             loads,
             radii,
             gyro_bias,
             dock_rate,
             dock_phase,
-            steps: 0,
             steps_per_control,
             steps_per_cycle,
             omega: [0.0; 3],
@@ -263,9 +239,9 @@ impl SimCritterbot {
             model,
             config,
         };
-        robot.check_clear()?;
+        robot.chassis.check_clear()?;
         robot.reset_history();
-        robot.docked = robot.contacts_on_dock();
+        robot.docked = robot.chassis.contacts_on_dock(&robot.model.charge_contacts);
         Ok(robot)
     }
 
@@ -276,37 +252,6 @@ impl SimCritterbot {
         self
     }
 
-    fn pose_to_rapier(pose: Pose2) -> Pose {
-        Pose::from_parts(
-            Vector::new(pose.x as f32, pose.y as f32, 0.0),
-            Rotation::from_rotation_z(pose.theta as f32),
-        )
-    }
-
-    /// Errors when the body overlaps anything fixed.
-    fn check_clear(&self) -> Result<(), SimError> {
-        let physics = self.world.physics();
-        let query = physics
-            .query_pipeline_with_filter(QueryFilter::default().exclude_rigid_body(self.body));
-        let body = &physics.bodies[self.body];
-        for &ch in body.colliders() {
-            let c = &physics.colliders[ch];
-            if query
-                .intersect_shape(*c.position(), c.shape())
-                .next()
-                .is_some()
-            {
-                let p = self.pose();
-                return Err(SimError::config(
-                    "start",
-                    format!("({:.3}, {:.3}, {:.3} rad)", p.x, p.y, p.theta),
-                    "the robot there overlaps a wall, the dock or an obstacle",
-                ));
-            }
-        }
-        Ok(())
-    }
-
     fn reset_history(&mut self) {
         let k = self.kinematics(self.pose().theta);
         self.history.clear();
@@ -314,8 +259,7 @@ impl SimCritterbot {
     }
 
     fn kinematics(&self, heading: f64) -> Kinematics {
-        let body = &self.world.physics().bodies[self.body];
-        let v = body.linvel();
+        let v = self.chassis.rigid_body().linvel();
         Kinematics {
             velocity: [f64::from(v.x), f64::from(v.y)],
             heading,
@@ -329,12 +273,12 @@ impl SimCritterbot {
 
     /// The pen, its rapier world, lamps and room light.
     pub fn world(&self) -> &World {
-        &self.world
+        &self.chassis.world
     }
 
     /// The pen's changeable state: lamps, room light, floor (see [`World`]).
     pub fn world_mut(&mut self) -> &mut World {
-        &mut self.world
+        &mut self.chassis.world
     }
 
     /// The robot's body, wheels and sensor mounts.
@@ -344,54 +288,32 @@ impl SimCritterbot {
 
     /// The chassis's rapier handle in [`world`](Self::world)'s physics.
     pub fn body_handle(&self) -> RigidBodyHandle {
-        self.body
+        self.chassis.body
     }
 
     /// Simulated seconds since the start.
     pub fn time(&self) -> f64 {
-        self.steps as f64 * PHYSICS_STEP
+        self.chassis.time()
     }
 
     /// Where the robot is: the base frame's origin (the body's centre) on the floor, and its
     /// heading. Ground truth, for tests and reports; the learner never sees it.
     pub fn pose(&self) -> Pose2 {
-        let body = &self.world.physics().bodies[self.body];
-        let t = body.translation();
-        let forward = *body.rotation() * Vector::X;
-        Pose2::new(
-            f64::from(t.x),
-            f64::from(t.y),
-            f64::from(forward.y).atan2(f64::from(forward.x)),
-        )
+        self.chassis.pose()
     }
 
     /// The chassis's velocity: world-frame m/s of the base origin and rad/s.
     pub fn velocity(&self) -> [f64; 3] {
-        let body = &self.world.physics().bodies[self.body];
-        let t = body.translation();
-        let v = body.velocity_at_point(t);
-        [f64::from(v.x), f64::from(v.y), f64::from(body.angvel().z)]
+        self.chassis.velocity()
     }
 
     /// Picks the robot up and puts it down at `pose`, at rest. Errors: it would overlap
     /// something there (it is then put back).
     pub fn set_pose(&mut self, pose: Pose2) -> Result<(), SimError> {
-        let before = self.pose();
-        let place = |world: &mut World, body: RigidBodyHandle, p: Pose2| {
-            let rb = &mut world.physics_mut().bodies[body];
-            rb.set_position(Self::pose_to_rapier(p), true);
-            rb.set_linvel(Vector::ZERO, true);
-            rb.set_angvel(Vector::ZERO, true);
-            world.physics_mut().detect_collisions(&(), &());
-        };
-        place(&mut self.world, self.body, pose);
-        if let Err(e) = self.check_clear() {
-            place(&mut self.world, self.body, before);
-            return Err(e);
-        }
+        self.chassis.set_pose(pose)?;
         self.omega = [0.0; 3];
         self.reset_history();
-        self.docked = self.contacts_on_dock();
+        self.docked = self.chassis.contacts_on_dock(&self.model.charge_contacts);
         Ok(())
     }
 
@@ -428,41 +350,6 @@ impl SimCritterbot {
     /// Whether the overheating cut-out has the drives disabled.
     pub fn overheated(&self) -> bool {
         self.thermal.shut_down
-    }
-
-    /// A base-frame point in the world, at the current pose.
-    pub(super) fn to_world(&self, pose: &Pose2, p: V3) -> V3 {
-        let (s, c) = pose.theta.sin_cos();
-        [
-            pose.x + c * p[0] - s * p[1],
-            pose.y + s * p[0] + c * p[1],
-            p[2],
-        ]
-    }
-
-    /// A base-frame direction in the world, at the current pose.
-    pub(super) fn dir_to_world(pose: &Pose2, d: V3) -> V3 {
-        let (s, c) = pose.theta.sin_cos();
-        [c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]]
-    }
-
-    /// Whether the charging contacts touch the dock's plate, facing it.
-    fn contacts_on_dock(&self) -> bool {
-        let Some(dock) = &self.world.pen().data().dock else {
-            return false;
-        };
-        let pose = self.pose();
-        let p = self.to_world(&pose, self.model.charge_contacts.position);
-        let h = Self::dir_to_world(&pose, self.model.charge_contacts.direction);
-        let f = dock.facing.to_radians();
-        let (fx, fy) = (f.cos(), f.sin());
-        let (dx, dy) = (p[0] - dock.position[0], p[1] - dock.position[1]);
-        let along = dx * fx + dy * fy;
-        let across = -dx * fy + dy * fx;
-        let facing = -(h[0] * fx + h[1] * fy);
-        (-0.01..=0.03).contains(&along)
-            && across.abs() <= (dock.width / 2.0 - 0.03).max(0.01)
-            && facing >= 30f64.to_radians().cos()
     }
 
     /// The low-level drive that `command` asks for. Errors: a mode or length the Critterbot
@@ -502,17 +389,7 @@ impl SimCritterbot {
     fn physics_step(&mut self, drive: Drive) {
         let dt = PHYSICS_STEP;
         let pose = self.pose();
-        let (u0, omega_z) = {
-            let body = &self.world.physics().bodies[self.body];
-            let v = body.linvel();
-            let (s, c) = pose.theta.sin_cos();
-            let (vx, vy) = (f64::from(v.x), f64::from(v.y));
-            (
-                [c * vx + s * vy, -s * vx + c * vy],
-                f64::from(body.angvel().z),
-            )
-        };
-        let u0 = [u0[0], u0[1], omega_z];
+        let u0 = self.chassis.local_velocity(&pose);
 
         // Requests.
         match drive {
@@ -553,8 +430,8 @@ impl SimCritterbot {
         // The wheels and the floor under them.
         let mut lifted = 0;
         let inputs: [WheelInput; 3] = std::array::from_fn(|i| {
-            let at = self.to_world(&pose, self.model.wheels[i].contact);
-            let surface = self.world.surface_at(at[0], at[1]);
+            let at = pose.point_to_world(self.model.wheels[i].contact);
+            let surface = self.chassis.world.surface_at(at[0], at[1]);
             let load = if surface.lifted {
                 lifted += 1;
                 0.0
@@ -582,7 +459,7 @@ impl SimCritterbot {
             dt,
         );
         {
-            let body = &mut self.world.physics_mut().bodies[self.body];
+            let body = self.chassis.rigid_body_mut();
             body.reset_forces(true);
             body.reset_torques(true);
             if lifted == 3 {
@@ -599,11 +476,11 @@ impl SimCritterbot {
                 body.add_torque(Vector::new(0.0, 0.0, tz as f32), true);
             }
         }
-        self.world.step();
+        self.chassis.world.step();
         self.omega = out.omega;
         self.current = out.current;
 
-        let room = self.world.pen().data().room.temperature;
+        let room = self.chassis.world.pen().data().room.temperature;
         let heat: [f64; 3] = std::array::from_fn(|i| {
             let w = &self.model.wheels[i];
             let speed = self.omega[i].abs();
@@ -614,11 +491,12 @@ impl SimCritterbot {
         let power: f64 = (0..3)
             .map(|i| (self.applied[i] * self.current[i]).max(0.0))
             .sum();
-        self.docked = self.contacts_on_dock();
+        self.docked = self.chassis.contacts_on_dock(&self.model.charge_contacts);
         self.battery
             .advance(&self.config.battery, power, self.docked, dt);
-        self.steps += 1;
-        self.world.advance_environment(self.time(), dt);
+        self.chassis.steps += 1;
+        let time = self.time();
+        self.chassis.world.advance_environment(time, dt);
 
         let last = self.history.last().map_or(pose.theta, |k| k.heading);
         let theta = self.pose().theta;

@@ -36,6 +36,7 @@
 
 mod battery;
 mod behaviour;
+mod chassis;
 mod config;
 mod create;
 mod create_config;

@@ -27,7 +27,8 @@
 //! plate, where those sensors sit. Whole-number channels are rounded, and every reading is
 //! clamped to its channel's range, as the robot's ADCs do.
 
-use super::critterbot::{GRAVITY, SimCritterbot};
+use super::chassis::GRAVITY;
+use super::critterbot::SimCritterbot;
 use super::model::V3;
 use crate::robot::{ChannelKind, Observation};
 
@@ -69,7 +70,7 @@ impl SimCritterbot {
         };
         let time = self.time();
         let pose = self.pose();
-        let world = &self.world;
+        let world = &self.chassis.world;
         let data = world.pen().data();
         let model = &self.model;
         let room_t = data.room.temperature;
@@ -77,14 +78,19 @@ impl SimCritterbot {
         let ch = &self.channels;
         let noise_p = self.config.noise.clone();
 
-        let at = |p: V3| self.to_world(&pose, p);
-        let dir = |d: V3| SimCritterbot::dir_to_world(&pose, d);
+        let at = |p: V3| pose.point_to_world(p);
+        let dir = |d: V3| pose.direction_to_world(d);
 
         // IR distance.
         let ir = &self.config.ir_distance;
         let mut ir_clean = [0.0; 10];
         for (k, m) in model.ir_distance.iter().enumerate() {
-            let hit = world.cast_ray(at(m.position), dir(m.direction), ir.range, Some(self.body));
+            let hit = world.cast_ray(
+                at(m.position),
+                dir(m.direction),
+                ir.range,
+                Some(self.chassis.body),
+            );
             let distance = hit.and_then(|(d, cos)| (cos >= ir.min_cosine).then_some(d));
             ir_clean[k] = ir.reading(distance);
         }
@@ -107,7 +113,7 @@ impl SimCritterbot {
                 beam: None,
                 heat,
                 area: lamp.radiating_area,
-                visible: world.line_of_sight(top, lamp.position, Some(self.body)),
+                visible: world.line_of_sight(top, lamp.position, Some(self.chassis.body)),
             });
         }
         if let Some(dock) = &data.dock {
@@ -129,7 +135,7 @@ impl SimCritterbot {
                     beam: Some((axis, dock.beam_half_angle.to_radians())),
                     heat: 0.0,
                     area: 0.0,
-                    visible: world.line_of_sight(top, position, Some(self.body)),
+                    visible: world.line_of_sight(top, position, Some(self.chassis.body)),
                 });
             }
         }
