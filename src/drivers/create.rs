@@ -360,15 +360,7 @@ impl Robot for CreateDriver {
     }
 
     fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
-        let command = self.actions.resolve(command)?;
-        command.check()?;
-        let Command::DriveDirect { left, right } = *command else {
-            return Err(RobotError::UnsupportedCommand {
-                robot: self.legend.robot().to_owned(),
-                mode: command.mode(),
-                supported: "drive_direct".into(),
-            });
-        };
+        let (left, right) = drive_direct_of(&self.actions, command, self.legend.robot())?;
         {
             let mut state = self.shared.lock();
             state.command = (wheel(left), wheel(right));

@@ -9,7 +9,7 @@
 //! wheel base b = [`CREATE_WHEEL_BASE_MM`] (the OI computes the angle from the same base).
 
 use crate::oi::{SensorReading, packet_info};
-use crate::robot::{Legend, RobotError};
+use crate::robot::{ActionSet, Command, Legend, RobotError};
 
 /// The packets a driver streams for the Create's legend, in packet order.
 pub const CREATE_STREAM_PACKETS: [u8; 27] = [
@@ -209,6 +209,26 @@ impl CreateChannels {
     /// The reading of single packet `id` for `values`; `None` for an id that is no single packet.
     pub fn reading(&self, id: u8, values: &[f64]) -> Option<SensorReading> {
         SensorReading::new(id, self.packet_number(id, values)).ok()
+    }
+}
+
+/// The wheel velocities (left, right, mm/s) that `command` asks `robot` for: a Drive Direct
+/// command, or a discrete action of `actions` that is one. Errors: an action out of range, a
+/// value that is not finite, another mode.
+pub(crate) fn drive_direct_of(
+    actions: &ActionSet,
+    command: &Command,
+    robot: &str,
+) -> Result<(f64, f64), RobotError> {
+    let command = actions.resolve(command)?;
+    command.check()?;
+    match *command {
+        Command::DriveDirect { left, right } => Ok((left, right)),
+        _ => Err(RobotError::UnsupportedCommand {
+            robot: robot.to_owned(),
+            mode: command.mode(),
+            supported: "drive_direct".into(),
+        }),
     }
 }
 

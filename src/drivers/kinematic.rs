@@ -10,21 +10,13 @@
 
 use crate::robot::{
     ActionSet, CREATE_CYCLE_SECONDS, CREATE_MAX_WHEEL_VELOCITY, Command, Legend, Observation,
-    Robot, RobotError, create_actions, create_legend,
+    Pose2, Robot, RobotError, create_actions, create_legend,
 };
 
-use super::create_packets::{CREATE_WHEEL_BASE_MM, CreateChannels};
+use super::create_packets::{CREATE_WHEEL_BASE_MM, CreateChannels, drive_direct_of};
 
 /// The Create's radius, m.
 pub const CREATE_RADIUS: f64 = 0.17;
-
-/// The pose of a [`KinematicCreate`]: metres and radians.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    pub x: f64,
-    pub y: f64,
-    pub theta: f64,
-}
 
 /// See the module docs.
 #[derive(Clone, Debug)]
@@ -34,7 +26,7 @@ pub struct KinematicCreate {
     channels: CreateChannels,
     period: f64,
     side: f64,
-    pose: Pose,
+    pose: Pose2,
     time: f64,
     /// The wheels (left, right) of the last step, mm/s.
     wheels: (f64, f64),
@@ -68,7 +60,7 @@ impl KinematicCreate {
             channels,
             period,
             side,
-            pose: Pose {
+            pose: Pose2 {
                 x: 0.0,
                 y: 0.0,
                 theta: 0.0,
@@ -86,7 +78,7 @@ impl KinematicCreate {
         KinematicCreate::new(CREATE_CYCLE_SECONDS, 2.0).expect("valid defaults")
     }
 
-    pub fn pose(&self) -> Pose {
+    pub fn pose(&self) -> Pose2 {
         self.pose
     }
 
@@ -201,15 +193,7 @@ impl Robot for KinematicCreate {
     }
 
     fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
-        let command = self.actions.resolve(command)?;
-        command.check()?;
-        let Command::DriveDirect { left, right } = *command else {
-            return Err(RobotError::UnsupportedCommand {
-                robot: "create".into(),
-                mode: command.mode(),
-                supported: "drive_direct".into(),
-            });
-        };
+        let (left, right) = drive_direct_of(&self.actions, command, "create")?;
         let clamp = |v: f64| v.clamp(-CREATE_MAX_WHEEL_VELOCITY, CREATE_MAX_WHEEL_VELOCITY);
         let (left, right) = (clamp(left), clamp(right));
         let dt = self.period;
@@ -229,7 +213,7 @@ impl Robot for KinematicCreate {
         let forward = (x - self.pose.x) * heading.cos() + (y - self.pose.y) * heading.sin();
         self.distance_mm = moved.copysign(forward) * 1000.0;
         self.angle_deg = wrap(theta - self.pose.theta).to_degrees();
-        self.pose = Pose { x, y, theta };
+        self.pose = Pose2 { x, y, theta };
         self.wheels = (left, right);
         let current_ma = 150.0 + 0.6 * (left.abs() + right.abs());
         self.charge_mah = (self.charge_mah - current_ma * dt / 3600.0).max(0.0);

@@ -22,12 +22,14 @@ mod kinematic;
 mod transport;
 mod virtual_create;
 
+/// A [`KinematicCreate`]'s pose: the robot seam's, metres and radians.
+pub use crate::robot::Pose2 as Pose;
 pub use create::{
     CreateDriver, CreateDriverOptions, DriveMode, LinkEvent, LinkReport, describe_parse_event,
 };
 pub use create_packets::{CREATE_STREAM_PACKETS, CREATE_WHEEL_BASE_MM, CreateChannels};
 pub use error::DriverError;
-pub use kinematic::{CREATE_RADIUS, KinematicCreate, Pose};
+pub use kinematic::{CREATE_RADIUS, KinematicCreate};
 pub use transport::{Link, SerialLink, TcpLink, Transport, is_timeout};
 pub use virtual_create::{
     ServeEnd, VirtualCreate, VirtualCreateOptions, VirtualStatus, drive_wheels,

@@ -10,13 +10,15 @@
 //!   rasterisers included, into an [`image::RgbImage`]; [`View`] is a top-down orthographic
 //!   view, a chase view, or a [`CameraPose`].
 //! - `overlay` draws on the CPU into rendered images: a robot's trail, coloured by a demon's
-//!   prediction, and prediction bars; [`FrameWriter`] writes numbered PNGs and animated GIFs.
+//!   prediction, and prediction bars, through an [`RgbCanvas`] (an RGB buffer as an
+//!   `embedded-graphics` draw target, which plots can draw on too); [`FrameWriter`] writes numbered PNGs and animated GIFs.
 //! - [`PixelSampler`] picks camera pixels at random (seeded) and reads their colour channels,
 //!   the raw inputs of the thesis's pixel features (§9: 100 random pixels × 16 bins).
 //!
 //! This room draws plain descriptions and knows nothing of the simulator; neither `sim` nor
 //! `horde` knows it exists.
 
+mod canvas;
 mod error;
 mod overlay;
 mod pixels;
@@ -25,6 +27,7 @@ mod scene;
 mod video;
 mod view;
 
+pub use canvas::RgbCanvas;
 pub use error::RenderError;
 pub use overlay::{Bar, Overlay, TrailPoint, draw_bars, draw_trail, prediction_color};
 pub use pixels::{PixelSampler, pixel_channel_name};

@@ -3,20 +3,17 @@
 //! bars of chosen demons' predictions now (Fig. 6.7), with labels in the bitmap fonts built
 //! into `embedded-graphics` (no system font is read, so every machine draws the same pixels).
 
-use std::convert::Infallible;
-
 use embedded_graphics::Drawable;
 use embedded_graphics::mono_font::MonoTextStyle;
 use embedded_graphics::mono_font::ascii::FONT_6X10;
 use embedded_graphics::pixelcolor::Rgb888;
-use embedded_graphics::prelude::{
-    DrawTarget, OriginDimensions, Pixel, Point, Primitive, RgbColor, Size,
-};
+use embedded_graphics::prelude::{Point, Primitive, RgbColor, Size};
 use embedded_graphics::primitives::{Line, PrimitiveStyle, Rectangle};
 use embedded_graphics::text::{Baseline, Text};
 use image::RgbImage;
 use nalgebra::Matrix4;
 
+use super::canvas::RgbCanvas;
 use super::view::project;
 
 /// One point of a trail: where the robot was, and the prediction it made there.
@@ -55,41 +52,13 @@ impl Overlay {
         draw_bars(image, &self.bars);
         if let Some(caption) = &self.caption {
             let h = image.height() as i32;
-            let mut canvas = Canvas(image);
+            let mut canvas = RgbCanvas::of_image(image);
             text(&mut canvas, caption, Point::new(4, h - 12));
         }
     }
 }
 
-/// An `RgbImage` as an embedded-graphics target.
-struct Canvas<'a>(&'a mut RgbImage);
-
-impl OriginDimensions for Canvas<'_> {
-    fn size(&self) -> Size {
-        Size::new(self.0.width(), self.0.height())
-    }
-}
-
-impl DrawTarget for Canvas<'_> {
-    type Color = Rgb888;
-    type Error = Infallible;
-
-    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Infallible>
-    where
-        I: IntoIterator<Item = Pixel<Rgb888>>,
-    {
-        let (w, h) = self.0.dimensions();
-        for Pixel(p, c) in pixels {
-            if p.x >= 0 && p.y >= 0 && (p.x as u32) < w && (p.y as u32) < h {
-                self.0
-                    .put_pixel(p.x as u32, p.y as u32, image::Rgb([c.r(), c.g(), c.b()]));
-            }
-        }
-        Ok(())
-    }
-}
-
-fn text(canvas: &mut Canvas<'_>, s: &str, at: Point) {
+fn text(canvas: &mut RgbCanvas<'_>, s: &str, at: Point) {
     let style = MonoTextStyle::new(&FONT_6X10, Rgb888::BLACK);
     let shadow = MonoTextStyle::new(&FONT_6X10, Rgb888::WHITE);
     let _ = Text::with_baseline(s, at + Point::new(1, 1), shadow, Baseline::Top).draw(canvas);
@@ -139,7 +108,7 @@ pub fn draw_trail(
             })
     });
     let width = (w.min(h) / 200).max(1) + 1;
-    let mut canvas = Canvas(image);
+    let mut canvas = RgbCanvas::of_image(image);
     // Points far outside the image (near a perspective camera's plane) are left out, segment
     // by segment: they would only draw long lines from nowhere.
     let (fw, fh) = (w as f32, h as f32);
@@ -171,7 +140,7 @@ pub fn draw_bars(image: &mut RgbImage, bars: &[Bar]) {
     if bars.is_empty() {
         return;
     }
-    let mut canvas = Canvas(image);
+    let mut canvas = RgbCanvas::of_image(image);
     let (x0, bar_w, row_h) = (4, 80, 22);
     for (i, bar) in bars.iter().enumerate() {
         let y = 4 + i as i32 * row_h;

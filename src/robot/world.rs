@@ -69,7 +69,7 @@ pub enum Landmark {
 }
 
 impl Landmark {
-    /// Every landmark, in the order of [`names`](Self::name).
+    /// Every landmark.
     pub const ALL: [Landmark; 3] = [Landmark::Lamp, Landmark::Dock, Landmark::Centre];
 
     /// Its name in a scenario.

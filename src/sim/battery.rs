@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::SimError;
+use super::error::{SimError, check_fraction, check_positive};
 
 /// The pack and the charger.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -55,23 +55,9 @@ impl Default for BatteryParams {
 impl BatteryParams {
     /// Checks every field; the error names the first bad one.
     pub fn check(&self) -> Result<(), SimError> {
-        let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(SimError::config(field, v, "it must be a finite number > 0"))
-            }
-        };
-        let fraction = |field: &str, v: f64| {
-            if (0.0..=1.0).contains(&v) {
-                Ok(())
-            } else {
-                Err(SimError::config(field, v, "it must lie in [0, 1]"))
-            }
-        };
-        positive("battery.capacity", self.capacity)?;
-        fraction("battery.initial_charge", self.initial_charge)?;
-        positive("battery.empty_voltage", self.empty_voltage)?;
+        check_positive("battery.capacity", self.capacity)?;
+        check_fraction("battery.initial_charge", self.initial_charge)?;
+        check_positive("battery.empty_voltage", self.empty_voltage)?;
         if !(self.full_voltage.is_finite() && self.full_voltage > self.empty_voltage) {
             return Err(SimError::config(
                 "battery.full_voltage",
@@ -82,7 +68,7 @@ impl BatteryParams {
                 ),
             ));
         }
-        positive("battery.internal_resistance", self.internal_resistance)?;
+        check_positive("battery.internal_resistance", self.internal_resistance)?;
         if !(self.electronics_current.is_finite() && self.electronics_current >= 0.0) {
             return Err(SimError::config(
                 "battery.electronics_current",
@@ -90,10 +76,10 @@ impl BatteryParams {
                 "it must be a finite number ≥ 0",
             ));
         }
-        positive("battery.driver_efficiency", self.driver_efficiency)?;
-        fraction("battery.driver_efficiency", self.driver_efficiency)?;
-        positive("battery.charge_current", self.charge_current)?;
-        fraction("battery.taper_from", self.taper_from)
+        check_positive("battery.driver_efficiency", self.driver_efficiency)?;
+        check_fraction("battery.driver_efficiency", self.driver_efficiency)?;
+        check_positive("battery.charge_current", self.charge_current)?;
+        check_fraction("battery.taper_from", self.taper_from)
     }
 }
 

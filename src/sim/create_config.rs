@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::battery::BatteryParams;
-use super::error::SimError;
+use super::error::{SimError, check_non_negative, check_positive};
 use super::motor::{MotorParams, PidParams};
 
 /// The side wall sensor (OI packet 27): a short-range reflective IR sensor ("approximately two
@@ -249,40 +249,26 @@ impl CreateParams {
 
     /// Checks every parameter; the error names the first bad field.
     pub fn check(&self) -> Result<(), SimError> {
-        let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(SimError::config(field, v, "it must be a finite number > 0"))
-            }
-        };
-        let non_negative = |field: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(SimError::config(field, v, "it must be a finite number ≥ 0"))
-            }
-        };
         self.motor.check().map_err(|e| prefix(e, "create."))?;
         self.pid.check().map_err(|e| prefix(e, "create."))?;
         self.battery.check().map_err(|e| prefix(e, "create."))?;
-        positive("create.lateral_stiffness", self.lateral_stiffness)?;
-        positive("create.max_acceleration", self.max_acceleration)?;
-        non_negative("create.scrub_arm", self.scrub_arm)?;
-        positive("create.overcurrent", self.overcurrent)?;
-        non_negative("create.load_mass", self.load_mass)?;
-        positive("create.battery_heat_capacity", self.battery_heat_capacity)?;
-        positive(
+        check_positive("create.lateral_stiffness", self.lateral_stiffness)?;
+        check_positive("create.max_acceleration", self.max_acceleration)?;
+        check_non_negative("create.scrub_arm", self.scrub_arm)?;
+        check_positive("create.overcurrent", self.overcurrent)?;
+        check_non_negative("create.load_mass", self.load_mass)?;
+        check_positive("create.battery_heat_capacity", self.battery_heat_capacity)?;
+        check_positive(
             "create.battery_thermal_resistance",
             self.battery_thermal_resistance,
         )?;
-        positive("create.wall.range", self.wall.range)?;
-        non_negative("create.wall.peak", self.wall.peak)?;
-        non_negative("create.wall.threshold", self.wall.threshold)?;
-        non_negative("create.cliff.white", self.cliff.white)?;
-        non_negative("create.cliff.ambient", self.cliff.ambient)?;
-        non_negative("create.beacon.buoy_range", self.beacon.buoy_range)?;
-        non_negative(
+        check_positive("create.wall.range", self.wall.range)?;
+        check_non_negative("create.wall.peak", self.wall.peak)?;
+        check_non_negative("create.wall.threshold", self.wall.threshold)?;
+        check_non_negative("create.cliff.white", self.cliff.white)?;
+        check_non_negative("create.cliff.ambient", self.cliff.ambient)?;
+        check_non_negative("create.beacon.buoy_range", self.beacon.buoy_range)?;
+        check_non_negative(
             "create.beacon.force_field_range",
             self.beacon.force_field_range,
         )?;

@@ -15,7 +15,7 @@ use std::path::Path;
 
 use rapier3d::prelude::{Collider, RigidBody};
 
-use super::error::SimError;
+use super::error::{SimError, read_text};
 use super::model::{Mount, UrdfTree, V3};
 
 pub use crate::robot::CREATE_URDF;
@@ -88,12 +88,8 @@ impl CreateModel {
 
     /// Reads a Create URDF file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, SimError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text, &path.display().to_string())
+        let (text, name) = read_text(path.as_ref())?;
+        Self::from_urdf_str(&text, &name)
     }
 
     /// Builds the model from URDF text; `source_name` starts every error message.

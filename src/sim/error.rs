@@ -2,6 +2,8 @@
 //! bad configuration. Every message names the offending field and carries its value, so that a
 //! scenario's report can print it as it is.
 
+use std::path::Path;
+
 use thiserror::Error;
 
 /// Everything that can go wrong while building a simulated world or robot.
@@ -62,5 +64,44 @@ impl SimError {
             source_name: source_name.to_owned(),
             message: message.into(),
         }
+    }
+}
+
+/// `Ok` when parameter `field` is a finite number > 0.
+pub(crate) fn check_positive(field: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::config(field, v, "it must be a finite number > 0"))
+    }
+}
+
+/// `Ok` when parameter `field` is a finite number ≥ 0.
+pub(crate) fn check_non_negative(field: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::config(field, v, "it must be a finite number ≥ 0"))
+    }
+}
+
+/// `Ok` when parameter `field` lies in [0, 1].
+pub(crate) fn check_fraction(field: &str, v: f64) -> Result<(), SimError> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(SimError::config(field, v, "it must lie in [0, 1]"))
+    }
+}
+
+/// The text of the file at `path`, and its name for messages.
+pub(crate) fn read_text(path: &Path) -> Result<(String, String), SimError> {
+    let name = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((text, name)),
+        Err(e) => Err(SimError::Io {
+            path: name,
+            message: e.to_string(),
+        }),
     }
 }

@@ -25,9 +25,10 @@
 //!   the Home Base's beacon codes, odometry, a battery that drains and charges on the dock, all
 //!   in 15 ms packets; [`CameraPose`] is where its camera looks, for a renderer. Its parameters
 //!   are [`SimConfig`]'s `create` table ([`CreateParams`]).
-//! - Both robots implement [`SimulatedRobot`](crate::robot::SimulatedRobot): the scripted
-//!   world events, their pose, the pen's landmarks, and the scene a renderer draws
-//!   ([`World::scene`], [`Pen::scene`]).
+//! - Both robots stand on one `chassis` (the body in its world: pose, velocity, the overlap
+//!   check, being put down elsewhere, the dock's contacts) and implement
+//!   [`SimulatedRobot`](crate::robot::SimulatedRobot): the scripted world events, their pose,
+//!   the pen's landmarks, and the scene a renderer draws ([`World::scene`], [`Pen::scene`]).
 //! - [`RightWallFollower`], [`RandomWithPersistence`] and [`RecoverToCentre`] (thesis §8.4.1)
 //!   are behaviours that need only the observation (and an RNG).
 //!
@@ -41,6 +42,7 @@ mod config;
 mod create;
 mod create_config;
 mod create_model;
+mod create_sensors;
 mod critterbot;
 mod drive;
 mod error;
@@ -56,11 +58,12 @@ pub use behaviour::{
     RandomWithPersistence, RecoverToCentre, RecoveryParams, RightWallFollower, WallFollowerParams,
 };
 pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
-pub use create::{BUMPER_FORCE, BUMPER_OVERLAP_DEG, SimCreate};
+pub use create::SimCreate;
 pub use create_config::{
     BeaconParams, CliffSensorParams, CreateNoiseParams, CreateParams, WallSensorParams,
 };
 pub use create_model::{CREATE_URDF, CameraMount, CreateModel, DriveWheel};
+pub use create_sensors::{BUMPER_FORCE, BUMPER_OVERLAP_DEG};
 pub use critterbot::SimCritterbot;
 pub use error::SimError;
 pub use model::{CRITTERBOT_URDF, CritterbotModel, Mount, Wheel};

@@ -16,7 +16,7 @@ use rapier3d::prelude::{Collider, ColliderBuilder, RigidBody, RigidBodyBuilder};
 use rapier3d_urdf::urdf_rs;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 
-use super::error::SimError;
+use super::error::{SimError, read_text};
 use crate::robot::CRITTERBOT_WHEEL_ANGLES_DEG;
 
 pub use crate::robot::CRITTERBOT_URDF;
@@ -247,6 +247,53 @@ impl UrdfTree {
     }
 }
 
+/// The radius of a wheel link's cylinder collision shape (a finite number > 0). Errors: a
+/// message saying it has none.
+fn cylinder_radius(link: &urdf_rs::Link) -> Result<f64, String> {
+    link.collision
+        .iter()
+        .find_map(|c| match c.geometry {
+            urdf_rs::Geometry::Cylinder { radius, .. } => Some(radius),
+            _ => None,
+        })
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .ok_or_else(|| {
+            format!(
+                "wheel link `{}` needs a cylinder collision shape (its radius is the wheel's)",
+                link.name
+            )
+        })
+}
+
+/// A wheel's moment of inertia about its axle, `aᵀ I a` with `a` the unit axis in the wheel
+/// link's frame, and its joint's `<dynamics>` friction and damping. Errors: a message saying
+/// that one of them is < 0.
+fn axle_dynamics(
+    joint: &urdf_rs::Joint,
+    joint_name: &str,
+    link: &urdf_rs::Link,
+    a: V3,
+) -> Result<(f64, f64, f64), String> {
+    let t = &link.inertial.inertia;
+    let m = [
+        [t.ixx, t.ixy, t.ixz],
+        [t.ixy, t.iyy, t.iyz],
+        [t.ixz, t.iyz, t.izz],
+    ];
+    let ia = mat_vec(&m, a);
+    let inertia = a[0] * ia[0] + a[1] * ia[1] + a[2] * ia[2];
+    let (friction, damping) = joint
+        .dynamics
+        .as_ref()
+        .map_or((0.0, 0.0), |d| (d.friction, d.damping));
+    if !(friction >= 0.0 && damping >= 0.0 && inertia >= 0.0) {
+        return Err(format!(
+            "joint `{joint_name}`: friction, damping and the wheel's inertia must be ≥ 0"
+        ));
+    }
+    Ok((inertia, friction, damping))
+}
+
 /// A continuous wheel joint on the root link, read from its URDF.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct WheelJoint {
@@ -291,40 +338,10 @@ impl UrdfTree {
         let link = &self.robot.links[self
             .link_index(&joint.child.link)
             .expect("checked at parse")];
-        let radius = link
-            .collision
-            .iter()
-            .find_map(|c| match c.geometry {
-                urdf_rs::Geometry::Cylinder { radius, .. } => Some(radius),
-                _ => None,
-            })
-            .filter(|r| r.is_finite() && *r > 0.0)
-            .ok_or_else(|| {
-                self.error(format!(
-                    "wheel link `{}` needs a cylinder collision shape (its radius is the wheel's)",
-                    link.name
-                ))
-            })?;
-        // Its inertia about the axle: aᵀ I a with a the axis in the child's frame.
-        let a = joint.axis.xyz.0;
-        let a = a.map(|v| v / norm);
-        let t = &link.inertial.inertia;
-        let m = [
-            [t.ixx, t.ixy, t.ixz],
-            [t.ixy, t.iyy, t.iyz],
-            [t.ixz, t.iyz, t.izz],
-        ];
-        let ia = mat_vec(&m, a);
-        let inertia = a[0] * ia[0] + a[1] * ia[1] + a[2] * ia[2];
-        let (friction, damping) = joint
-            .dynamics
-            .as_ref()
-            .map_or((0.0, 0.0), |d| (d.friction, d.damping));
-        if !(friction >= 0.0 && damping >= 0.0 && inertia >= 0.0) {
-            return Err(self.error(format!(
-                "joint `{joint_name}`: friction, damping and the wheel's inertia must be ≥ 0"
-            )));
-        }
+        let radius = cylinder_radius(link).map_err(|m| self.error(m))?;
+        let a = joint.axis.xyz.0.map(|v| v / norm);
+        let (inertia, friction, damping) =
+            axle_dynamics(joint, joint_name, link, a).map_err(|m| self.error(m))?;
         Ok(WheelJoint {
             frame,
             axis,
@@ -400,12 +417,8 @@ impl CritterbotModel {
 
     /// Reads a Critterbot URDF file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, SimError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text, &path.display().to_string())
+        let (text, name) = read_text(path.as_ref())?;
+        Self::from_urdf_str(&text, &name)
     }
 
     /// Builds the model from URDF text; `source_name` starts every error message.
@@ -465,41 +478,11 @@ impl CritterbotModel {
                 )));
             }
             let link = &robot.links[link_index(&joint.child.link).expect("checked above")];
-            let radius = link
-                .collision
-                .iter()
-                .find_map(|c| match c.geometry {
-                    urdf_rs::Geometry::Cylinder { radius, .. } => Some(radius),
-                    _ => None,
-                })
-                .filter(|r| r.is_finite() && *r > 0.0)
-                .ok_or_else(|| {
-                    err(format!(
-                        "wheel link `{}` needs a cylinder collision shape (its radius is the wheel's)",
-                        link.name
-                    ))
-                })?;
-            // Its inertia about the axle: aᵀ I a with a the axis in the child's frame.
+            let radius = cylinder_radius(link).map_err(err)?;
             let a = joint.axis.xyz.0;
             let an = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-            let a = a.map(|v| v / an);
-            let t = &link.inertial.inertia;
-            let m = [
-                [t.ixx, t.ixy, t.ixz],
-                [t.ixy, t.iyy, t.iyz],
-                [t.ixz, t.iyz, t.izz],
-            ];
-            let ia = mat_vec(&m, a);
-            let inertia = a[0] * ia[0] + a[1] * ia[1] + a[2] * ia[2];
-            let (friction, damping) = joint
-                .dynamics
-                .as_ref()
-                .map_or((0.0, 0.0), |d| (d.friction, d.damping));
-            if !(friction >= 0.0 && damping >= 0.0 && inertia >= 0.0) {
-                return Err(err(format!(
-                    "joint `{joint_name}`: friction, damping and the wheel's inertia must be ≥ 0"
-                )));
-            }
+            let (inertia, friction, damping) =
+                axle_dynamics(joint, &joint_name, link, a.map(|v| v / an)).map_err(err)?;
             wheels.push(Wheel {
                 angle,
                 contact: [x, y, 0.0],

@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::SimError;
+use super::error::{SimError, check_non_negative, check_positive};
 
 /// Temperature coefficient of copper's resistance, 1/K.
 const COPPER_ALPHA: f64 = 0.0039;
@@ -96,22 +96,6 @@ impl Default for PidParams {
             ki: 800.0,
             kd: 0.0,
         }
-    }
-}
-
-fn check_positive(field: &str, v: f64) -> Result<(), SimError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::config(field, v, "it must be a finite number > 0"))
-    }
-}
-
-fn check_non_negative(field: &str, v: f64) -> Result<(), SimError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::config(field, v, "it must be a finite number ≥ 0"))
     }
 }
 

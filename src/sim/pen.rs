@@ -13,7 +13,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::error::SimError;
+use super::error::{SimError, read_text};
 
 /// The bundled pen, `assets/pen.toml`.
 pub const RLAI_PEN_TOML: &str = include_str!("../../assets/pen.toml");
@@ -473,12 +473,8 @@ impl Pen {
 
     /// Reads, parses and validates a pen file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, SimError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::parse(&text, &path.display().to_string())
+        let (text, name) = read_text(path.as_ref())?;
+        Self::parse(&text, &name)
     }
 
     /// The bundled pen of the thesis, `assets/pen.toml`.
