@@ -1,0 +1,34 @@
+//! The learning core: general value functions ("demons") learned online, in parallel, from one
+//! stream of sparse feature vectors.
+//!
+//! This module knows nothing of physics, rendering or serial ports. It sees a stream of named
+//! channel readings (plain `f64`s), encodes them into sparse features, and updates a
+//! [`DemonSet`] of demons, each a question (cumulant, termination, target policy) paired with a
+//! learner (SPEC §1–§4; thesis §2, §4).
+
+mod demon_set;
+mod error;
+mod expr;
+mod hybrid;
+mod question;
+mod sparse;
+
+pub mod bench;
+pub mod eval;
+pub mod fast;
+pub mod features;
+pub mod learners;
+pub mod mdp;
+pub mod measures;
+
+pub use demon_set::{Demon, DemonSet, DemonStatus, Fault, Step};
+pub use error::HordeError;
+pub use expr::Expression;
+pub use hybrid::Horde;
+pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
+pub use measures::{RupeeScalar, RupeeVec, Ude, UnbiasedEma};
+pub use question::{
+    Cumulant, DemonId, GibbsPolicy, Question, Signals, StateActionLayout, TargetPolicy,
+    Termination, softmax,
+};
+pub use sparse::{SparseVec, SparseVecRef};

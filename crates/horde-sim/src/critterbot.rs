@@ -1,0 +1,679 @@
+//! [`SimCritterbot`]: the Critterbot in its pen, behind the [`Robot`] seam.
+//!
+//! One [`Robot::step`] applies the command for one control period (the configuration's, e.g.
+//! 100 ms = 20 physics steps of 5 ms) and returns the observation of the last 10 ms sensor
+//! cycle. Each physics step: the drive mode turns the command into a voltage request per
+//! motor (voltage mode: the command itself; wheel-velocity and X-Y-θ modes: the PID), the
+//! overheating cut-out and the bus voltage limit it to the applied voltage, the omni drive
+//! ([`super::drive`]) solves wheels and chassis together and hands rapier a force and torque,
+//! rapier steps (the walls push back), and the windings, battery, dock contacts and the pen's
+//! lamps move on. The sensor models are in [`super::sensors`].
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rapier3d::math::{Pose, Rotation, Vector};
+use rapier3d::prelude::{QueryFilter, RigidBodyHandle};
+
+use super::battery::{Battery, BatteryParams, ChargeState};
+use super::config::{Pose2, SimConfig};
+use super::drive::{self, WheelInput};
+use super::error::SimError;
+use super::model::{CritterbotModel, V3};
+use super::motor::{self, Pid, Thermal};
+use super::pen::Pen;
+use super::world::{PHYSICS_STEP, World};
+use horde_robot::{
+    ActionSet, CRITTERBOT_CYCLE_SECONDS, CRITTERBOT_MAX_VOLTAGE, Command, Legend, Observation,
+    Robot, RobotError, critterbot_actions, critterbot_legend,
+};
+
+/// Standard gravity, m/s².
+pub(crate) const GRAVITY: f64 = 9.80665;
+
+/// What the motors are asked to do this control period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Drive {
+    /// Voltage mode, V.
+    Voltages([f64; 3]),
+    /// Wheel-velocity mode (and X-Y-θ, through the inverse kinematics): rim speeds, m/s.
+    WheelSpeeds([f64; 3]),
+}
+
+/// The channel positions in the legend, looked up once by name.
+#[derive(Clone, Debug)]
+pub(super) struct Channels {
+    pub ir_distance: [usize; 10],
+    pub light: [usize; 4],
+    pub ir_light: [usize; 8],
+    pub thermal: [usize; 8],
+    pub rotational_velocity: usize,
+    pub magnetic: [usize; 3],
+    pub acceleration: [usize; 3],
+    pub motor_speed: [usize; 3],
+    pub motor_voltage: [usize; 3],
+    pub motor_current: [usize; 3],
+    pub motor_temperature: [usize; 3],
+    pub last_motor_request: [usize; 3],
+    pub overheating: usize,
+    pub bus_voltage: usize,
+    pub power_source: usize,
+    pub charge_state: usize,
+}
+
+impl Channels {
+    fn new(legend: &Legend) -> Result<Self, RobotError> {
+        fn ring<const N: usize>(legend: &Legend, prefix: &str) -> Result<[usize; N], RobotError> {
+            let mut out = [0; N];
+            for (i, slot) in out.iter_mut().enumerate() {
+                *slot = legend.channel_index(&format!("{prefix}{i}"))?;
+            }
+            Ok(out)
+        }
+        let axes = |prefix: &str| -> Result<[usize; 3], RobotError> {
+            Ok([
+                legend.channel_index(&format!("{prefix}X"))?,
+                legend.channel_index(&format!("{prefix}Y"))?,
+                legend.channel_index(&format!("{prefix}Z"))?,
+            ])
+        };
+        Ok(Self {
+            ir_distance: ring(legend, "IRDistance")?,
+            light: ring(legend, "Light")?,
+            ir_light: ring(legend, "IRLight")?,
+            thermal: ring(legend, "Thermal")?,
+            rotational_velocity: legend.channel_index("RotationalVelocity")?,
+            magnetic: axes("Magnetic")?,
+            acceleration: axes("Acceleration")?,
+            motor_speed: ring(legend, "MotorSpeed")?,
+            motor_voltage: ring(legend, "MotorVoltage")?,
+            motor_current: ring(legend, "MotorCurrent")?,
+            motor_temperature: ring(legend, "MotorTemperature")?,
+            last_motor_request: ring(legend, "LastMotorRequest")?,
+            overheating: legend.channel_index("OverheatingFlag")?,
+            bus_voltage: legend.channel_index("BusVoltage")?,
+            power_source: legend.channel_index("PowerSource")?,
+            charge_state: legend.channel_index("ChargeState")?,
+        })
+    }
+}
+
+/// The chassis's state after one physics step, for the inertial sensors.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Kinematics {
+    /// Velocity of the centre of mass, world frame, m/s.
+    pub velocity: [f64; 2],
+    /// Heading, rad, unwrapped (continuous over turns).
+    pub heading: f64,
+}
+
+/// The simulated Critterbot: a [`Robot`] in a [`World`].
+pub struct SimCritterbot {
+    pub(super) legend: Legend,
+    actions: ActionSet,
+    pub(super) config: SimConfig,
+    pub(super) world: World,
+    pub(super) model: CritterbotModel,
+    pub(super) body: RigidBodyHandle,
+    pub(super) channels: Channels,
+    rows: ([[f64; 3]; 3], [[f64; 3]; 3]),
+    loads: [f64; 3],
+    /// Each wheel's effective rim radius (with the realism spread), m.
+    pub(super) radii: [f64; 3],
+    pub(super) gyro_bias: f64,
+    /// The dock's pulse clock: its rate relative to nominal, and its phase at t = 0 (cycles).
+    pub(super) dock_rate: f64,
+    pub(super) dock_phase: f64,
+    /// Physics steps so far.
+    steps: u64,
+    steps_per_control: u64,
+    pub(super) steps_per_cycle: usize,
+    /// Wheel speeds, rad/s.
+    pub(super) omega: [f64; 3],
+    /// Motor currents (signed), A.
+    pub(super) current: [f64; 3],
+    /// Applied and requested voltages, V.
+    pub(super) applied: [f64; 3],
+    pub(super) request: [f64; 3],
+    pids: [Pid; 3],
+    pub(super) thermal: Thermal,
+    pub(super) battery: Battery,
+    pub(super) docked: bool,
+    /// The last `steps_per_cycle + 1` kinematic states, oldest first.
+    pub(super) history: Vec<Kinematics>,
+    pub(super) rng: ChaCha8Rng,
+}
+
+impl std::fmt::Debug for SimCritterbot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimCritterbot")
+            .field("time", &self.time())
+            .field("pose", &self.pose())
+            .field("world", &self.world)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Wraps an angle into (−π, π].
+pub(super) fn wrap(angle: f64) -> f64 {
+    let a = angle.rem_euclid(std::f64::consts::TAU);
+    if a > std::f64::consts::PI {
+        a - std::f64::consts::TAU
+    } else {
+        a
+    }
+}
+
+impl SimCritterbot {
+    /// The bundled Critterbot (`urdf/critterbot.urdf`) in the bundled pen (`assets/pen.toml`).
+    pub fn in_rlai_pen(config: SimConfig) -> Result<Self, SimError> {
+        Self::new(Pen::rlai(), CritterbotModel::critterbot(), config)
+    }
+
+    /// `model` in `pen`, configured by `config`. Errors: a bad parameter (named), or a start
+    /// pose where the body overlaps a wall, the dock or an obstacle.
+    pub fn new(pen: Pen, model: CritterbotModel, config: SimConfig) -> Result<Self, SimError> {
+        config.check()?;
+        let legend = critterbot_legend();
+        let channels = Channels::new(&legend).expect("the Critterbot legend has every channel");
+        let mut world = World::new(pen);
+        let room = world.pen().data().room.temperature;
+
+        let mut body = model.body().clone();
+        body.set_position(Self::pose_to_rapier(config.start), false);
+        let handle = world.physics_mut().insert_body(body);
+        for collider in model.colliders() {
+            world
+                .physics_mut()
+                .insert_collider(collider.clone(), Some(handle));
+        }
+        world.physics_mut().detect_collisions(&(), &());
+
+        // Static wheel loads: Σ Nᵢ = m g, Σ Nᵢ pᵢ = m g c (the centre of mass over the
+        // support triangle).
+        let loads = {
+            let p = model.wheels.map(|w| w.contact);
+            let c = model.center_of_mass;
+            let weight = model.mass * GRAVITY;
+            let a = [
+                [1.0, 1.0, 1.0],
+                [p[0][0], p[1][0], p[2][0]],
+                [p[0][1], p[1][1], p[2][1]],
+            ];
+            let b = [weight, weight * c[0], weight * c[1]];
+            solve_general3(a, b)
+        };
+        if loads.iter().any(|&n| !(n.is_finite() && n > 0.0)) {
+            return Err(SimError::config(
+                "model.center_of_mass",
+                format!("{:?}", model.center_of_mass),
+                "the centre of mass must lie over the wheels' support triangle",
+            ));
+        }
+
+        let mut realism_rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_0fc0_ffee);
+        let mut normal = |sd: f64| -> f64 {
+            let z: f64 = realism_rng.sample(StandardNormal);
+            sd * z
+        };
+        let spread = config.realism.wheel_radius_spread;
+        let radii = model
+            .wheels
+            .map(|w| w.radius * (1.0 + normal(spread)).max(0.5));
+        let gyro_bias = normal(config.realism.gyro_bias);
+        let (dock_rate, dock_phase) = if config.realism.dock_clock_error > 0.0 {
+            let e = config.realism.dock_clock_error * (0.5 + 0.5 * realism_rng.random::<f64>());
+            let sign = if realism_rng.random::<bool>() {
+                1.0
+            } else {
+                -1.0
+            };
+            (1.0 + sign * e, realism_rng.random::<f64>())
+        } else {
+            (1.0, 0.25)
+        };
+
+        let steps_per_control = (config.control_period / PHYSICS_STEP).round() as u64;
+        let steps_per_cycle = (CRITTERBOT_CYCLE_SECONDS / PHYSICS_STEP).round() as usize;
+        let mut robot = Self {
+            rows: drive::jacobians(&model),
+            legend,
+            actions: critterbot_actions(),
+            world,
+            body: handle,
+            channels,
+            loads,
+            radii,
+            gyro_bias,
+            dock_rate,
+            dock_phase,
+            steps: 0,
+            steps_per_control,
+            steps_per_cycle,
+            omega: [0.0; 3],
+            current: [0.0; 3],
+            applied: [0.0; 3],
+            request: [0.0; 3],
+            pids: [Pid::default(); 3],
+            thermal: Thermal::new(room),
+            battery: Battery::new(&config.battery),
+            docked: false,
+            history: Vec::with_capacity(steps_per_cycle + 1),
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            model,
+            config,
+        };
+        robot.check_clear()?;
+        robot.reset_history();
+        robot.docked = robot.contacts_on_dock();
+        Ok(robot)
+    }
+
+    /// The same robot with another action set for [`Command::Discrete`] (e.g.
+    /// [`critterbot_xytheta_actions`](horde_robot::critterbot_xytheta_actions)).
+    pub fn with_actions(mut self, actions: ActionSet) -> Self {
+        self.actions = actions;
+        self
+    }
+
+    fn pose_to_rapier(pose: Pose2) -> Pose {
+        Pose::from_parts(
+            Vector::new(pose.x as f32, pose.y as f32, 0.0),
+            Rotation::from_rotation_z(pose.theta as f32),
+        )
+    }
+
+    /// Errors when the body overlaps anything fixed.
+    fn check_clear(&self) -> Result<(), SimError> {
+        let physics = self.world.physics();
+        let query = physics
+            .query_pipeline_with_filter(QueryFilter::default().exclude_rigid_body(self.body));
+        let body = &physics.bodies[self.body];
+        for &ch in body.colliders() {
+            let c = &physics.colliders[ch];
+            if query
+                .intersect_shape(*c.position(), c.shape())
+                .next()
+                .is_some()
+            {
+                let p = self.pose();
+                return Err(SimError::config(
+                    "start",
+                    format!("({:.3}, {:.3}, {:.3} rad)", p.x, p.y, p.theta),
+                    "the robot there overlaps a wall, the dock or an obstacle",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn reset_history(&mut self) {
+        let k = self.kinematics(self.pose().theta);
+        self.history.clear();
+        self.history.resize(self.steps_per_cycle + 1, k);
+    }
+
+    fn kinematics(&self, heading: f64) -> Kinematics {
+        let body = &self.world.physics().bodies[self.body];
+        let v = body.linvel();
+        Kinematics {
+            velocity: [f64::from(v.x), f64::from(v.y)],
+            heading,
+        }
+    }
+
+    /// The configuration it was built with.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The pen, its rapier world, lamps and room light.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The pen's changeable state: lamps, room light, floor (see [`World`]).
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// The robot's body, wheels and sensor mounts.
+    pub fn model(&self) -> &CritterbotModel {
+        &self.model
+    }
+
+    /// The chassis's rapier handle in [`world`](Self::world)'s physics.
+    pub fn body_handle(&self) -> RigidBodyHandle {
+        self.body
+    }
+
+    /// Simulated seconds since the start.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * PHYSICS_STEP
+    }
+
+    /// Where the robot is: the base frame's origin (the body's centre) on the floor, and its
+    /// heading. Ground truth, for tests and reports; the learner never sees it.
+    pub fn pose(&self) -> Pose2 {
+        let body = &self.world.physics().bodies[self.body];
+        let t = body.translation();
+        let forward = *body.rotation() * Vector::X;
+        Pose2::new(
+            f64::from(t.x),
+            f64::from(t.y),
+            f64::from(forward.y).atan2(f64::from(forward.x)),
+        )
+    }
+
+    /// The chassis's velocity: world-frame m/s of the base origin and rad/s.
+    pub fn velocity(&self) -> [f64; 3] {
+        let body = &self.world.physics().bodies[self.body];
+        let t = body.translation();
+        let v = body.velocity_at_point(t);
+        [f64::from(v.x), f64::from(v.y), f64::from(body.angvel().z)]
+    }
+
+    /// Picks the robot up and puts it down at `pose`, at rest. Errors: it would overlap
+    /// something there (it is then put back).
+    pub fn set_pose(&mut self, pose: Pose2) -> Result<(), SimError> {
+        let before = self.pose();
+        let place = |world: &mut World, body: RigidBodyHandle, p: Pose2| {
+            let rb = &mut world.physics_mut().bodies[body];
+            rb.set_position(Self::pose_to_rapier(p), true);
+            rb.set_linvel(Vector::ZERO, true);
+            rb.set_angvel(Vector::ZERO, true);
+            world.physics_mut().detect_collisions(&(), &());
+        };
+        place(&mut self.world, self.body, pose);
+        if let Err(e) = self.check_clear() {
+            place(&mut self.world, self.body, before);
+            return Err(e);
+        }
+        self.omega = [0.0; 3];
+        self.reset_history();
+        self.docked = self.contacts_on_dock();
+        Ok(())
+    }
+
+    /// Puts a fully charged pack in (a person swapping the battery during a long recording,
+    /// as the thesis's 8.5-hour training set of §6.3 needed: a pack lasts 6–8 hours).
+    pub fn replace_battery(&mut self) {
+        let params = BatteryParams {
+            initial_charge: 1.0,
+            ..self.config.battery.clone()
+        };
+        self.battery = Battery::new(&params);
+    }
+
+    /// The battery's state of charge, 0…1.
+    pub fn battery_charge(&self) -> f64 {
+        self.battery.charge
+    }
+
+    /// The charger's state.
+    pub fn charge_state(&self) -> ChargeState {
+        self.battery.state
+    }
+
+    /// Whether the charging contacts touch the dock's.
+    pub fn is_docked(&self) -> bool {
+        self.docked
+    }
+
+    /// The windings' temperatures, °C.
+    pub fn motor_temperatures(&self) -> [f64; 3] {
+        self.thermal.temperatures
+    }
+
+    /// Whether the overheating cut-out has the drives disabled.
+    pub fn overheated(&self) -> bool {
+        self.thermal.shut_down
+    }
+
+    /// A base-frame point in the world, at the current pose.
+    pub(super) fn to_world(&self, pose: &Pose2, p: V3) -> V3 {
+        let (s, c) = pose.theta.sin_cos();
+        [
+            pose.x + c * p[0] - s * p[1],
+            pose.y + s * p[0] + c * p[1],
+            p[2],
+        ]
+    }
+
+    /// A base-frame direction in the world, at the current pose.
+    pub(super) fn dir_to_world(pose: &Pose2, d: V3) -> V3 {
+        let (s, c) = pose.theta.sin_cos();
+        [c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]]
+    }
+
+    /// Whether the charging contacts touch the dock's plate, facing it.
+    fn contacts_on_dock(&self) -> bool {
+        let Some(dock) = &self.world.pen().data().dock else {
+            return false;
+        };
+        let pose = self.pose();
+        let p = self.to_world(&pose, self.model.charge_contacts.position);
+        let h = Self::dir_to_world(&pose, self.model.charge_contacts.direction);
+        let f = dock.facing.to_radians();
+        let (fx, fy) = (f.cos(), f.sin());
+        let (dx, dy) = (p[0] - dock.position[0], p[1] - dock.position[1]);
+        let along = dx * fx + dy * fy;
+        let across = -dx * fy + dy * fx;
+        let facing = -(h[0] * fx + h[1] * fy);
+        (-0.01..=0.03).contains(&along)
+            && across.abs() <= (dock.width / 2.0 - 0.03).max(0.01)
+            && facing >= 30f64.to_radians().cos()
+    }
+
+    /// The low-level drive that `command` asks for. Errors: a mode or length the Critterbot
+    /// does not take.
+    fn drive_of(&self, command: &Command) -> Result<Drive, RobotError> {
+        let command = self.actions.resolve(command)?;
+        command.check()?;
+        let three = |mode: &'static str, v: &[f64]| -> Result<[f64; 3], RobotError> {
+            v.try_into().map_err(|_| RobotError::WrongCommandLength {
+                robot: "critterbot".into(),
+                mode,
+                expected: 3,
+                got: v.len(),
+            })
+        };
+        match command {
+            Command::Voltages(v) => Ok(Drive::Voltages(three("voltages", v)?)),
+            Command::WheelVelocities(v) => Ok(Drive::WheelSpeeds(three("wheel_velocities", v)?)),
+            Command::XYTheta { x, y, theta } => {
+                // The firmware's inverse kinematics about the body centre:
+                // sᵢ = tᵢ·(x, y) + (pᵢ × tᵢ)·θ.
+                Ok(Drive::WheelSpeeds(self.model.wheels.map(|w| {
+                    w.drive[0] * x
+                        + w.drive[1] * y
+                        + (w.contact[0] * w.drive[1] - w.contact[1] * w.drive[0]) * theta
+                })))
+            }
+            other => Err(RobotError::UnsupportedCommand {
+                robot: "critterbot".into(),
+                mode: other.mode(),
+                supported: "voltages, wheel_velocities, xy_theta, discrete".into(),
+            }),
+        }
+    }
+
+    /// One 5 ms physics step under `drive`.
+    fn physics_step(&mut self, drive: Drive) {
+        let dt = PHYSICS_STEP;
+        let pose = self.pose();
+        let (u0, omega_z) = {
+            let body = &self.world.physics().bodies[self.body];
+            let v = body.linvel();
+            let (s, c) = pose.theta.sin_cos();
+            let (vx, vy) = (f64::from(v.x), f64::from(v.y));
+            (
+                [c * vx + s * vy, -s * vx + c * vy],
+                f64::from(body.angvel().z),
+            )
+        };
+        let u0 = [u0[0], u0[1], omega_z];
+
+        // Requests.
+        match drive {
+            Drive::Voltages(v) => {
+                self.request = v.map(|v| v.clamp(-CRITTERBOT_MAX_VOLTAGE, CRITTERBOT_MAX_VOLTAGE));
+                for pid in &mut self.pids {
+                    pid.reset();
+                }
+            }
+            Drive::WheelSpeeds(target) => {
+                for (i, &target) in target.iter().enumerate() {
+                    let speed = self.omega[i] * self.radii[i];
+                    self.request[i] = if self.thermal.shut_down {
+                        // The controller is idle while the drives are off.
+                        self.pids[i].reset();
+                        self.config.pid.kff * target
+                    } else {
+                        self.pids[i].update(
+                            &self.config.pid,
+                            target,
+                            speed,
+                            dt,
+                            CRITTERBOT_MAX_VOLTAGE,
+                        )
+                    }
+                    .clamp(-CRITTERBOT_MAX_VOLTAGE, CRITTERBOT_MAX_VOLTAGE);
+                }
+            }
+        }
+        let enabled = !self.thermal.shut_down;
+        let bus = self.battery.bus_voltage;
+        self.applied = if enabled {
+            self.request.map(|v| v.clamp(-bus, bus))
+        } else {
+            [0.0; 3]
+        };
+
+        // The wheels and the floor under them.
+        let mut lifted = 0;
+        let inputs: [WheelInput; 3] = std::array::from_fn(|i| {
+            let at = self.to_world(&pose, self.model.wheels[i].contact);
+            let surface = self.world.surface_at(at[0], at[1]);
+            let load = if surface.lifted {
+                lifted += 1;
+                0.0
+            } else {
+                self.loads[i]
+            };
+            WheelInput {
+                voltage: self.applied[i],
+                enabled,
+                resistance: motor::resistance_at(&self.config.motor, self.thermal.temperatures[i]),
+                load,
+                friction: surface.friction,
+                rolling: surface.rolling_resistance,
+                lateral: surface.lateral_resistance,
+                radius: self.radii[i],
+            }
+        });
+        let out = drive::solve(
+            &self.model,
+            &self.config.motor,
+            &self.rows,
+            u0,
+            self.omega,
+            &inputs,
+            dt,
+        );
+        {
+            let body = &mut self.world.physics_mut().bodies[self.body];
+            body.reset_forces(true);
+            body.reset_torques(true);
+            if lifted == 3 {
+                // Held in the air: the body goes nowhere.
+                body.set_linvel(Vector::ZERO, true);
+                body.set_angvel(Vector::ZERO, true);
+            } else {
+                let (s, c) = pose.theta.sin_cos();
+                let [fx, fy, tz] = out.wrench;
+                body.add_force(
+                    Vector::new((c * fx - s * fy) as f32, (s * fx + c * fy) as f32, 0.0),
+                    true,
+                );
+                body.add_torque(Vector::new(0.0, 0.0, tz as f32), true);
+            }
+        }
+        self.world.step();
+        self.omega = out.omega;
+        self.current = out.current;
+
+        let room = self.world.pen().data().room.temperature;
+        let heat: [f64; 3] = std::array::from_fn(|i| {
+            let w = &self.model.wheels[i];
+            let speed = self.omega[i].abs();
+            self.current[i] * self.current[i] * inputs[i].resistance
+                + (w.friction + w.damping * speed) * speed
+        });
+        self.thermal.advance(&self.config.thermal, room, heat, dt);
+        let power: f64 = (0..3)
+            .map(|i| (self.applied[i] * self.current[i]).max(0.0))
+            .sum();
+        self.docked = self.contacts_on_dock();
+        self.battery
+            .advance(&self.config.battery, power, self.docked, dt);
+        self.steps += 1;
+        self.world.advance_environment(self.time(), dt);
+
+        let last = self.history.last().map_or(pose.theta, |k| k.heading);
+        let theta = self.pose().theta;
+        let k = self.kinematics(last + wrap(theta - last));
+        self.history.rotate_left(1);
+        *self.history.last_mut().expect("non-empty history") = k;
+    }
+
+    /// A uniform draw in [0, 1).
+    pub(super) fn uniform(&mut self) -> f64 {
+        self.rng.random::<f64>()
+    }
+}
+
+/// Solves a general 3×3 system by Cramer's rule.
+fn solve_general3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(a);
+    std::array::from_fn(|k| {
+        let mut m = a;
+        for r in 0..3 {
+            m[r][k] = b[r];
+        }
+        det(m) / d
+    })
+}
+
+impl Robot for SimCritterbot {
+    fn legend(&self) -> &Legend {
+        &self.legend
+    }
+
+    fn actions(&self) -> &ActionSet {
+        &self.actions
+    }
+
+    fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
+        let drive = self.drive_of(command)?;
+        for _ in 0..self.steps_per_control {
+            self.physics_step(drive);
+        }
+        Ok(self.sample())
+    }
+
+    fn observe(&mut self) -> Result<Observation, RobotError> {
+        Ok(self.sample())
+    }
+}
+
+/// Compile-time check: the simulated robot can cross threads.
+const _: () = {
+    fn send<T: Send>() {}
+    let _ = send::<SimCritterbot>;
+};
