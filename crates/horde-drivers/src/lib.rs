@@ -9,25 +9,28 @@
 //! - [`KinematicCreate`]: a small kinematic Create, for the tests and for the virtual port when
 //!   no physics is wanted.
 //! - [`Transport`] and [`Link`]: the byte streams they run over ([`SerialLink`], [`TcpLink`]).
-//! - [`critterbot`]: the Critterbot's wire protocol and where its driver plugs in.
+//! - [`critterbot_protocol`]: the Critterbot's wire protocol and where its driver plugs in
+//!   (also at its older path, `critterbot`).
 //!
 //! This room depends on `oi`, `robot` and the serialport crate; it knows nothing of learning or
 //! physics.
 
 pub mod oi;
 
-mod create;
+mod create_driver;
 mod create_packets;
-pub mod critterbot;
+pub mod critterbot_protocol;
 mod error;
 mod kinematic;
 mod transport;
 mod virtual_create;
 
-pub use create::{
+pub use create_driver::{
     CreateDriver, CreateDriverOptions, DriveMode, LinkEvent, LinkReport, describe_parse_event,
 };
 pub use create_packets::{CREATE_STREAM_PACKETS, CREATE_WHEEL_BASE_MM, CreateChannels};
+/// The Critterbot's wire protocol, at its older path.
+pub use critterbot_protocol as critterbot;
 pub use error::DriverError;
 /// A [`KinematicCreate`]'s pose: the robot seam's, metres and radians.
 pub use horde_robot::Pose2 as Pose;

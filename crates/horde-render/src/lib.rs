@@ -11,7 +11,8 @@
 //!   view, a chase view, or a [`CameraPose`].
 //! - `overlay` draws on the CPU into rendered images: a robot's trail, coloured by a demon's
 //!   prediction, and prediction bars, through an [`RgbCanvas`] (an RGB buffer as an
-//!   `embedded-graphics` draw target, which plots can draw on too); [`FrameWriter`] writes numbered PNGs and animated GIFs.
+//!   `embedded-graphics` draw target, which plots can draw on too); [`FrameWriter`] writes
+//!   numbered PNGs and animated GIFs.
 //! - [`PixelSampler`] picks camera pixels at random (seeded) and reads their colour channels,
 //!   the raw inputs of the thesis's pixel features (§9: 100 random pixels × 16 bins).
 //!

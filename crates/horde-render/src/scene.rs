@@ -1,7 +1,8 @@
 //! The scene as triangles: the pen (floor regions coloured by surface, tape, walls, the lamp lit
 //! or dark, the dock, obstacles) from a [`SceneDescription`], and robots from the `<visual>`
-//! elements of their URDF at their poses. Everything is built on the CPU in the pen frame (x east, y
-//! north, z up, metres) and handed to the [`Renderer`](super::Renderer) as one vertex list.
+//! elements of their URDF at their poses. Everything is built on the CPU in the pen frame (x
+//! east, y north, z up, metres) and handed to the [`Renderer`](super::Renderer) as one vertex
+//! list.
 //!
 //! Colours are this crate's choice: each wall has its own tint (painted boards differ, and the
 //! camera can tell them apart), the floor's colour follows its surface's name (wood, carpet) or

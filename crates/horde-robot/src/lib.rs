@@ -17,8 +17,8 @@
 //! or serial ports (`oi`); they meet here.
 
 mod command;
-mod create;
-mod critterbot;
+mod create_legend;
+mod critterbot_legend;
 mod error;
 mod legend;
 mod observation;
@@ -28,11 +28,11 @@ mod seam;
 mod world;
 
 pub use command::{ActionSet, Command};
-pub use create::{
+pub use create_legend::{
     CREATE_CYCLE_SECONDS, CREATE_DRIVE_VELOCITY, CREATE_MAX_WHEEL_VELOCITY, CREATE_ROTATE_VELOCITY,
     CREATE_URDF, create_actions, create_legend,
 };
-pub use critterbot::{
+pub use critterbot_legend::{
     CRITTERBOT_BACKWARD_TURN_VOLTAGE, CRITTERBOT_CYCLE_SECONDS, CRITTERBOT_DRIVE_VOLTAGE,
     CRITTERBOT_LIGHT_SEEKING_WHEEL_SPEED, CRITTERBOT_MAX_VOLTAGE, CRITTERBOT_TRANSLATION_SPEED,
     CRITTERBOT_TURN_RATE, CRITTERBOT_TURN_VOLTAGE, CRITTERBOT_URDF, CRITTERBOT_WHEEL_ANGLES_DEG,

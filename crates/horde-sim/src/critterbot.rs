@@ -7,7 +7,7 @@
 //! overheating cut-out and the bus voltage limit it to the applied voltage, the omni drive
 //! ([`super::drive`]) solves wheels and chassis together and hands rapier a force and torque,
 //! rapier steps (the walls push back), and the windings, battery, dock contacts and the pen's
-//! lamps move on. The sensor models are in [`super::sensors`].
+//! lamps move on. The sensor models are in [`super::critterbot_sensors`].
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

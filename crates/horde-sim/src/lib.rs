@@ -14,8 +14,9 @@
 //!   temperatures with the firmware's overheating cut-out, a battery that sags and drains and
 //!   charges on the dock, and all 56 channels of
 //!   [`critterbot_legend`](horde_robot::critterbot_legend) from physical models (see
-//!   `sensors`). [`SimConfig`] holds every parameter; [`SimConfig::ideal`] switches noise and
-//!   imperfections off. The same seed gives the same observation stream, bit for bit.
+//!   `critterbot_sensors`). [`SimConfig`] holds every parameter; [`SimConfig::ideal`]
+//!   switches noise and imperfections off. The same seed gives the same observation stream,
+//!   bit for bit.
 //! - [`CreateModel`] is the iRobot Create read from `urdf/create.urdf`: the round body with its
 //!   cargo bay, two drive wheels on one axle, the caster, and the bumper, cliff, wall, beacon
 //!   receiver and camera mounts. [`SimCreate`] implements [`Robot`](horde_robot::Robot) with
@@ -44,13 +45,13 @@ mod create_config;
 mod create_model;
 mod create_sensors;
 mod critterbot;
+mod critterbot_sensors;
 mod drive;
 mod error;
 mod model;
 mod motor;
 mod pen;
 mod seam;
-mod sensors;
 mod world;
 
 pub use battery::{BatteryParams, ChargeState};
