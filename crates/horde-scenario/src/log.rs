@@ -290,6 +290,137 @@ pub struct LogData {
 /// How many non-finite readings [`LogData`] lists.
 const NON_FINITE_LISTED: usize = 20;
 
+fn malformed(path: &Path, line: u64, message: String) -> LogError {
+    LogError::Malformed {
+        path: path.to_owned(),
+        line,
+        message,
+    }
+}
+
+fn header_error(path: &Path, message: String) -> LogError {
+    LogError::Header {
+        path: path.to_owned(),
+        message,
+    }
+}
+
+/// What a column of a log holds.
+#[derive(Clone, Copy)]
+enum Role {
+    Time,
+    Action,
+    Mu,
+    Channel(usize),
+    Prediction(usize),
+    Skip,
+}
+
+/// The columns a log's header names: each one's role, and the channels and predictions in order.
+struct Columns {
+    roles: Vec<Role>,
+    channel_names: Vec<String>,
+    prediction_names: Vec<String>,
+    has_action: bool,
+    has_mu: bool,
+}
+
+impl Columns {
+    /// The columns of `header`, read as `options` say.
+    fn of(header: &[String], path: &Path, options: &ReadOptions) -> Result<Self, LogError> {
+        if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
+            return Err(header_error(
+                path,
+                "the file is empty or its header is cut short: a log starts with a header line \
+                 (`time,CHANNEL,...`)"
+                    .into(),
+            ));
+        }
+        let find = |name: &str| header.iter().position(|h| h == name);
+        let missing = |what: &str, name: &str| {
+            header_error(
+                path,
+                format!("no {what} column `{name}` (columns: {})", header.join(", ")),
+            )
+        };
+        let time_index =
+            find(&options.time_column).ok_or_else(|| missing("time", &options.time_column))?;
+        let optional = |given: &Option<String>, default: &str, what: &str| match given {
+            Some(name) => find(name).map(Some).ok_or_else(|| missing(what, name)),
+            None => Ok(find(default)),
+        };
+        let action_index = optional(&options.action_column, ACTION_COLUMN, "action")?;
+        let mu_index = optional(&options.mu_column, MU_COLUMN, "mu")?;
+        let mut seen = std::collections::HashSet::new();
+        if let Some(name) = header.iter().find(|name| !seen.insert(name.as_str())) {
+            return Err(header_error(
+                path,
+                format!("column `{name}` appears twice, so its name is ambiguous"),
+            ));
+        }
+        let mut columns = Columns {
+            roles: Vec::with_capacity(header.len()),
+            channel_names: Vec::new(),
+            prediction_names: Vec::new(),
+            has_action: action_index.is_some(),
+            has_mu: mu_index.is_some(),
+        };
+        for (i, name) in header.iter().enumerate() {
+            let role = if i == time_index {
+                Role::Time
+            } else if Some(i) == action_index {
+                Role::Action
+            } else if Some(i) == mu_index {
+                Role::Mu
+            } else if let Some(demon) = name.strip_prefix(PREDICTION_COLUMN_PREFIX) {
+                if options.keep_predictions {
+                    columns.prediction_names.push(demon.to_owned());
+                    Role::Prediction(columns.prediction_names.len() - 1)
+                } else {
+                    Role::Skip
+                }
+            } else {
+                columns.channel_names.push(name.clone());
+                Role::Channel(columns.channel_names.len() - 1)
+            };
+            columns.roles.push(role);
+        }
+        Ok(columns)
+    }
+}
+
+/// One row being read: reused from row to row.
+#[derive(Default)]
+struct Row {
+    time: f64,
+    action: Option<String>,
+    mu: f64,
+    values: Vec<f64>,
+    predictions: Vec<f64>,
+}
+
+/// Reads the next record into `record`; `false` at the end of the file. A corrupt row is an
+/// error that names its line (`last_line` is the line read before it).
+fn next_record(
+    reader: &mut csv::Reader<&[u8]>,
+    record: &mut csv::StringRecord,
+    last_line: u64,
+    path: &Path,
+) -> Result<bool, LogError> {
+    reader.read_record(record).map_err(|e| {
+        let line = e.position().map_or(last_line + 1, |p| p.line());
+        let message = match e.kind() {
+            csv::ErrorKind::UnequalLengths {
+                len, expected_len, ..
+            } => format!(
+                "the row has {len} fields but the header has {expected_len}: the line is corrupt"
+            ),
+            other => format!("cannot read the row: {other:?}"),
+        };
+        malformed(path, line, message)
+    })
+}
+
 impl LogData {
     /// Reads the CSV file at `path`.
     pub fn read(path: &Path, options: &ReadOptions) -> Result<Self, LogError> {
@@ -303,15 +434,6 @@ impl LogData {
 
     /// Reads a CSV held in memory (named `path` in messages).
     pub fn from_bytes(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<Self, LogError> {
-        let malformed = |line: u64, message: String| LogError::Malformed {
-            path: path.to_owned(),
-            line,
-            message,
-        };
-        let header_error = |message: String| LogError::Header {
-            path: path.to_owned(),
-            message,
-        };
         // Everything after the last line end is a row cut short.
         let complete_len = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
         let (complete, tail) = bytes.split_at(complete_len);
@@ -321,205 +443,37 @@ impl LogData {
             .from_reader(complete);
         let header: Vec<String> = reader
             .headers()
-            .map_err(|e| header_error(format!("cannot read the header: {e}")))?
+            .map_err(|e| header_error(path, format!("cannot read the header: {e}")))?
             .iter()
             .map(|h| h.trim().to_owned())
             .collect();
-        if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
-            return Err(header_error(
-                "the file is empty or its header is cut short: a log starts with a header line \
-                 (`time,CHANNEL,...`)"
-                    .into(),
-            ));
-        }
-        let find = |name: &str| header.iter().position(|h| h == name);
-        let time_index = find(&options.time_column).ok_or_else(|| {
-            header_error(format!(
-                "no time column `{}` (columns: {})",
-                options.time_column,
-                header.join(", ")
-            ))
-        })?;
-        let optional = |given: &Option<String>, default: &str, what: &str| match given {
-            Some(name) => find(name).map(Some).ok_or_else(|| {
-                header_error(format!(
-                    "no {what} column `{name}` (columns: {})",
-                    header.join(", ")
-                ))
-            }),
-            None => Ok(find(default)),
-        };
-        let action_index = optional(&options.action_column, ACTION_COLUMN, "action")?;
-        let mu_index = optional(&options.mu_column, MU_COLUMN, "mu")?;
-        let mut seen = std::collections::HashSet::new();
-        for name in &header {
-            if !seen.insert(name.as_str()) {
-                return Err(header_error(format!(
-                    "column `{name}` appears twice, so its name is ambiguous"
-                )));
-            }
-        }
-
-        #[derive(Clone, Copy)]
-        enum Role {
-            Time,
-            Action,
-            Mu,
-            Channel(usize),
-            Prediction(usize),
-            Skip,
-        }
-        let mut roles = Vec::with_capacity(header.len());
-        let mut channel_names = Vec::new();
-        let mut prediction_names = Vec::new();
-        for (i, name) in header.iter().enumerate() {
-            let role = if i == time_index {
-                Role::Time
-            } else if Some(i) == action_index {
-                Role::Action
-            } else if Some(i) == mu_index {
-                Role::Mu
-            } else if let Some(demon) = name.strip_prefix(PREDICTION_COLUMN_PREFIX) {
-                if options.keep_predictions {
-                    prediction_names.push(demon.to_owned());
-                    Role::Prediction(prediction_names.len() - 1)
-                } else {
-                    Role::Skip
-                }
-            } else {
-                channel_names.push(name.clone());
-                Role::Channel(channel_names.len() - 1)
-            };
-            roles.push(role);
-        }
-
+        let columns = Columns::of(&header, path, options)?;
         let mut data = LogData {
             path: path.to_owned(),
             time: Vec::new(),
             values: Vec::new(),
-            actions: action_index.map(|_| Vec::new()),
-            mu: mu_index.map(|_| Vec::new()),
+            actions: columns.has_action.then(Vec::new),
+            mu: columns.has_mu.then(Vec::new),
             predictions: Vec::new(),
             lines: Vec::new(),
             truncated: None,
             non_finite: Vec::new(),
             non_finite_count: 0,
-            channel_names,
-            prediction_names,
+            channel_names: columns.channel_names,
+            prediction_names: columns.prediction_names,
         };
-        let n_channels = data.channel_names.len();
-        let n_predictions = data.prediction_names.len();
+        let mut row = Row {
+            values: vec![0.0; data.channel_names.len()],
+            predictions: vec![0.0; data.prediction_names.len()],
+            ..Row::default()
+        };
         let mut record = csv::StringRecord::new();
-        let mut row_values = vec![0.0; n_channels];
-        let mut row_predictions = vec![0.0; n_predictions];
         let mut last_line = 1;
-        loop {
-            match reader.read_record(&mut record) {
-                Ok(false) => break,
-                Ok(true) => {}
-                Err(e) => {
-                    let line = e.position().map_or(last_line + 1, |p| p.line());
-                    let message = match e.kind() {
-                        csv::ErrorKind::UnequalLengths {
-                            len, expected_len, ..
-                        } => format!(
-                            "the row has {len} fields but the header has {expected_len}: the \
-                             line is corrupt"
-                        ),
-                        other => format!("cannot read the row: {other:?}"),
-                    };
-                    return Err(malformed(line, message));
-                }
-            }
+        while next_record(&mut reader, &mut record, last_line, path)? {
             let line = record.position().map_or(last_line + 1, |p| p.line());
             last_line = line;
-            let mut action = None;
-            let mut mu = f64::NAN;
-            let mut time = f64::NAN;
-            for (field, role) in record.iter().zip(&roles) {
-                let number = || parse_number(field);
-                match *role {
-                    Role::Time => {
-                        time = number().ok_or_else(|| {
-                            malformed(line, format!("the time `{field}` is not a number"))
-                        })?;
-                        if !time.is_finite() {
-                            return Err(malformed(line, format!("the time is {field}")));
-                        }
-                    }
-                    Role::Action => action = Some(field.trim().to_owned()),
-                    Role::Mu => {
-                        mu = if field.trim().is_empty() {
-                            f64::NAN
-                        } else {
-                            number().ok_or_else(|| {
-                                malformed(line, format!("mu `{field}` is not a number"))
-                            })?
-                        }
-                    }
-                    Role::Channel(c) => {
-                        let v = if field.trim().is_empty() {
-                            f64::NAN
-                        } else {
-                            number().ok_or_else(|| {
-                                malformed(
-                                    line,
-                                    format!(
-                                        "column `{}` reads `{field}`, which is not a number",
-                                        data.channel_names[c]
-                                    ),
-                                )
-                            })?
-                        };
-                        if !v.is_finite() {
-                            data.non_finite_count += 1;
-                            if data.non_finite.len() < NON_FINITE_LISTED {
-                                data.non_finite.push(NonFiniteCell {
-                                    line,
-                                    column: data.channel_names[c].clone(),
-                                    value: v,
-                                });
-                            }
-                        }
-                        row_values[c] = v;
-                    }
-                    Role::Prediction(p) => {
-                        row_predictions[p] = if field.trim().is_empty() {
-                            f64::NAN
-                        } else {
-                            number().ok_or_else(|| {
-                                malformed(
-                                    line,
-                                    format!(
-                                        "column `{PREDICTION_COLUMN_PREFIX}{}` reads `{field}`, \
-                                         which is not a number",
-                                        data.prediction_names[p]
-                                    ),
-                                )
-                            })?
-                        };
-                    }
-                    Role::Skip => {}
-                }
-            }
-            if let Some(&previous) = data.time.last()
-                && time < previous
-            {
-                return Err(malformed(
-                    line,
-                    format!("the time goes backwards, from {previous} to {time}"),
-                ));
-            }
-            data.time.push(time);
-            data.values.extend_from_slice(&row_values);
-            data.predictions.extend_from_slice(&row_predictions);
-            if let Some(actions) = &mut data.actions {
-                actions.push(action.unwrap_or_default());
-            }
-            if let Some(m) = &mut data.mu {
-                m.push(mu);
-            }
-            data.lines.push(line);
+            data.read_row(&record, &columns.roles, line, &mut row)?;
+            data.push_row(&row, line)?;
         }
         if !tail.iter().all(u8::is_ascii_whitespace) {
             data.truncated = Some(Truncation {
@@ -535,12 +489,100 @@ impl LogData {
                 .position(String::is_empty)
         {
             return Err(malformed(
+                path,
                 data.lines[k],
                 "the action is empty: only the last row (the final observation) may have no action"
                     .into(),
             ));
         }
         Ok(data)
+    }
+
+    /// Reads the fields of `record` (at `line`) into `row`, counting non-finite readings.
+    fn read_row(
+        &mut self,
+        record: &csv::StringRecord,
+        roles: &[Role],
+        line: u64,
+        row: &mut Row,
+    ) -> Result<(), LogError> {
+        let path = &self.path;
+        let number = |field: &str, what: &dyn Fn() -> String| {
+            if field.trim().is_empty() {
+                Ok(f64::NAN)
+            } else {
+                parse_number(field).ok_or_else(|| malformed(path, line, what()))
+            }
+        };
+        row.action = None;
+        row.mu = f64::NAN;
+        row.time = f64::NAN;
+        for (field, role) in record.iter().zip(roles) {
+            match *role {
+                Role::Time => {
+                    row.time = parse_number(field).ok_or_else(|| {
+                        malformed(path, line, format!("the time `{field}` is not a number"))
+                    })?;
+                    if !row.time.is_finite() {
+                        return Err(malformed(path, line, format!("the time is {field}")));
+                    }
+                }
+                Role::Action => row.action = Some(field.trim().to_owned()),
+                Role::Mu => row.mu = number(field, &|| format!("mu `{field}` is not a number"))?,
+                Role::Channel(c) => {
+                    let name = &self.channel_names[c];
+                    let v = number(field, &|| {
+                        format!("column `{name}` reads `{field}`, which is not a number")
+                    })?;
+                    if !v.is_finite() {
+                        self.non_finite_count += 1;
+                        if self.non_finite.len() < NON_FINITE_LISTED {
+                            self.non_finite.push(NonFiniteCell {
+                                line,
+                                column: name.clone(),
+                                value: v,
+                            });
+                        }
+                    }
+                    row.values[c] = v;
+                }
+                Role::Prediction(p) => {
+                    let name = &self.prediction_names[p];
+                    row.predictions[p] = number(field, &|| {
+                        format!(
+                            "column `{PREDICTION_COLUMN_PREFIX}{name}` reads `{field}`, which is \
+                             not a number"
+                        )
+                    })?;
+                }
+                Role::Skip => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Appends `row` (read at `line`), refusing a time that goes backwards.
+    fn push_row(&mut self, row: &Row, line: u64) -> Result<(), LogError> {
+        if let Some(&previous) = self.time.last()
+            && row.time < previous
+        {
+            return Err(malformed(
+                &self.path,
+                line,
+                format!("the time goes backwards, from {previous} to {}", row.time),
+            ));
+        }
+        self.time.push(row.time);
+        self.values.extend_from_slice(&row.values);
+        self.predictions.extend_from_slice(&row.predictions);
+        if let Some(actions) = &mut self.actions {
+            actions.push(row.action.clone().unwrap_or_default());
+        }
+        if let Some(m) = &mut self.mu {
+            m.push(row.mu);
+        }
+        self.lines.push(line);
+        Ok(())
     }
 
     /// The number of rows.
