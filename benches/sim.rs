@@ -13,10 +13,9 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use horde_twin::robot::{Command, Robot};
-use horde_twin::sim::{
-    RandomWithPersistence, RightWallFollower, SimConfig, SimCreate, SimCritterbot,
-    WallFollowerParams,
-};
+use horde_twin::scenario::WallFollower;
+use horde_twin::scenario::policies::{RandomWithPersistence, WallFollowerPolicy};
+use horde_twin::sim::{SimConfig, SimCreate, SimCritterbot};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -33,16 +32,18 @@ fn bench(c: &mut Criterion) {
             ..SimConfig::with_seed(1)
         };
         let mut bot = SimCritterbot::in_rlai_pen(config).expect("the bundled robot builds");
-        let follower =
-            RightWallFollower::new(bot.legend(), bot.actions(), WallFollowerParams::default())
-                .expect("the wall follower fits the Critterbot");
+        let follower = WallFollowerPolicy::new(
+            WallFollower::critterbot_right_hand(bot.legend(), bot.actions())
+                .expect("the wall follower fits the Critterbot"),
+            bot.actions().len(),
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let mut obs = bot.observe().expect("observes");
         let steps = (SIM_SECONDS as f64 / period).round() as usize;
         group.bench_function(label, |b| {
             b.iter(|| {
                 for _ in 0..steps {
-                    let a = follower.act(&obs, &mut rng);
+                    let (a, _) = follower.act(&obs, &mut rng);
                     obs = bot.step(&Command::Discrete(a)).expect("steps");
                 }
                 black_box(&obs);
@@ -60,17 +61,14 @@ fn bench(c: &mut Criterion) {
             ..SimConfig::with_seed(1)
         };
         let mut bot = SimCreate::in_rlai_pen(config).expect("the bundled robot builds");
-        let behaviour =
-            RandomWithPersistence::new(bot.actions().len(), 0.9).expect("a valid behaviour");
+        let mut behaviour = RandomWithPersistence::new((0..bot.actions().len()).collect(), 0.9);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let mut obs = bot.observe().expect("observes");
-        let mut action = None;
         let steps = (SIM_SECONDS as f64 / period).round() as usize;
         group.bench_function(label, |b| {
             b.iter(|| {
                 for _ in 0..steps {
-                    let a = behaviour.act(action, &mut rng);
-                    action = Some(a);
+                    let (a, _) = behaviour.next(&mut rng);
                     obs = bot.step(&Command::Discrete(a)).expect("steps");
                 }
                 black_box(&obs);

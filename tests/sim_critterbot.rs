@@ -5,9 +5,10 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use horde_twin::robot::{Command, Legend, Observation, Robot, RobotError};
+use horde_twin::scenario::WallFollower;
+use horde_twin::scenario::policies::{RandomWithPersistence, WallFollowerPolicy};
 use horde_twin::sim::{
-    ChargeState, CritterbotModel, Pen, Pose2, RLAI_PEN_TOML, RandomWithPersistence,
-    RightWallFollower, SimConfig, SimCritterbot, WallFollowerParams,
+    ChargeState, CritterbotModel, Pen, Pose2, RLAI_PEN_TOML, SimConfig, SimCritterbot,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -500,13 +501,11 @@ fn the_drive_modes_reach_their_targets_and_bad_commands_are_refused() {
 fn every_reading_is_finite_and_within_its_channel_range() {
     let mut bot = bot(SimConfig::with_seed(12), Pose2::new(1.0, 0.3, 0.0));
     let legend = bot.legend().clone();
-    let behaviour = RandomWithPersistence::new(bot.actions().len(), 0.9).unwrap();
+    let mut behaviour = RandomWithPersistence::new((0..bot.actions().len()).collect(), 0.9);
     let mut rng = ChaCha8Rng::seed_from_u64(12);
-    let mut action = None;
     let mut seen_moving = false;
     for _ in 0..3000 {
-        let a = behaviour.act(action, &mut rng);
-        action = Some(a);
+        let (a, _) = behaviour.next(&mut rng);
         let obs = bot.step(&Command::Discrete(a)).unwrap();
         legend.check(&obs).unwrap();
         assert!(
@@ -538,13 +537,15 @@ fn a_start_inside_a_wall_is_refused() {
 /// The first `steps` observations of the wall follower from `seed` (noise and realism on).
 fn stream(seed: u64, steps: usize) -> Vec<Observation> {
     let mut bot = SimCritterbot::in_rlai_pen(SimConfig::with_seed(seed)).unwrap();
-    let follower =
-        RightWallFollower::new(bot.legend(), bot.actions(), WallFollowerParams::default()).unwrap();
+    let follower = WallFollowerPolicy::new(
+        WallFollower::critterbot_right_hand(bot.legend(), bot.actions()).unwrap(),
+        bot.actions().len(),
+    );
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut obs = bot.observe().unwrap();
     let mut out = vec![obs.clone()];
     for _ in 0..steps {
-        let a = follower.act(&obs, &mut rng);
+        let (a, _) = follower.act(&obs, &mut rng);
         obs = bot.step(&Command::Discrete(a)).unwrap();
         out.push(obs.clone());
     }

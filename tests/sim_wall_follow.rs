@@ -7,15 +7,19 @@ use std::f64::consts::{PI, TAU};
 use std::time::Instant;
 
 use horde_twin::robot::{Command, Robot};
-use horde_twin::sim::{RightWallFollower, SimConfig, SimCritterbot, WallFollowerParams};
+use horde_twin::scenario::WallFollower;
+use horde_twin::scenario::policies::WallFollowerPolicy;
+use horde_twin::sim::{SimConfig, SimCritterbot};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 #[test]
 fn the_wall_follower_circles_the_pen_for_30_minutes_without_getting_stuck() {
     let mut bot = SimCritterbot::in_rlai_pen(SimConfig::with_seed(2015)).unwrap();
-    let follower =
-        RightWallFollower::new(bot.legend(), bot.actions(), WallFollowerParams::default()).unwrap();
+    let follower = WallFollowerPolicy::new(
+        WallFollower::critterbot_right_hand(bot.legend(), bot.actions()).unwrap(),
+        bot.actions().len(),
+    );
     let mut rng = ChaCha8Rng::seed_from_u64(2015);
     let steps = 18_000;
 
@@ -39,7 +43,7 @@ fn the_wall_follower_circles_the_pen_for_30_minutes_without_getting_stuck() {
     let started = Instant::now();
     let mut obs = bot.observe().unwrap();
     for _ in 0..steps {
-        let a = follower.act(&obs, &mut rng);
+        let (a, _) = follower.act(&obs, &mut rng);
         obs = bot.step(&Command::Discrete(a)).unwrap();
         let t = obs.time;
 

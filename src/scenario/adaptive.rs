@@ -57,11 +57,6 @@ impl AdaptiveState {
         self.ude.extend_from_slice(ude);
     }
 
-    /// The demon whose policy is followed now (an index into [`UdeAdaptive::demons`]).
-    pub fn following(&self) -> Option<usize> {
-        self.following.map(|f| f.0)
-    }
-
     /// Algorithm 2: the demon with the largest UDE when it reaches the threshold, else one at
     /// random; and how long to follow it.
     fn pick(&self, spec: &UdeAdaptive, tick: u64, rng: &mut ChaCha8Rng) -> (usize, u64) {
@@ -159,7 +154,7 @@ mod tests {
         assert_eq!(got, [20; 4]);
         state.set_ude(&[0.9, 0.5]);
         assert_eq!(state.choose(&s, 4, &free, &mut rng).0, 10);
-        assert_eq!(state.following(), Some(0));
+        assert_eq!(state.following.map(|f| f.0), Some(0));
         // A bump interrupts it: the recovery plays, whatever the sensors say meanwhile.
         let got: Vec<usize> = (5..8)
             .map(|t| state.choose(&s, t, &bump, &mut rng).0)

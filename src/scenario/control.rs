@@ -23,15 +23,16 @@ use plotters::style::RGBColor;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::behaviour::{Behaviour, BehaviourSpec};
+use super::behaviour::BehaviourSpec;
 use super::config::{ControlTest, Scenario};
+use super::engine::{Engine, Observer, Start, Transition, cumulant_and_gamma};
 use super::error::RunError;
 use super::plot::{Curve, PALETTE, Panel, draw};
+use super::policies::{self, Greedy, Policy};
 use super::robots::ScenarioRobot;
-use super::runner::{cumulant_and_gamma, prediction_inputs, write_file};
+use super::runner::write_file;
+use crate::horde::Horde;
 use crate::horde::features::FeatureFunction;
-use crate::horde::{DemonId, Horde, SparseVec};
-use crate::robot::{Command, Observation};
 use crate::sim::Pose2;
 
 /// One test episode, as `control.json` lists it.
@@ -112,7 +113,6 @@ pub fn run_control_test(
             away + spread * (i as f64 / (test.episodes - 1) as f64 - 0.5)
         }
     };
-    let demon = DemonId(test.demon);
     let compare = test.compare_behaviour
         && !matches!(
             scenario.behaviour,
@@ -142,76 +142,44 @@ pub fn run_control_test(
 
     let mut runs = Vec::new();
     let mut trajectories: Vec<(String, Vec<Sample>)> = Vec::new();
-    let mut x = SparseVec::zeros(features.n());
     for &policy in policies {
         for i in 0..test.episodes {
             let theta = heading(i);
-            robot
-                .place(Pose2::new(start[0], start[1], theta))
-                .map_err(robot_error)?;
+            let start_pose = Pose2::new(start[0], start[1], theta);
+            robot.place(start_pose).map_err(robot_error)?;
             if let Some((action, ticks)) = test.rest {
-                for _ in 0..ticks {
-                    robot
-                        .step(&Command::Discrete(action))
-                        .map_err(robot_error)?;
-                }
+                Engine::hold(robot, action, ticks)?;
                 // Resting may have nudged it: put it back exactly.
-                robot
-                    .place(Pose2::new(start[0], start[1], theta))
-                    .map_err(robot_error)?;
+                robot.place(start_pose).map_err(robot_error)?;
             }
-            let mut obs: Observation = robot.observe().map_err(robot_error)?;
-            let mut behaviour = Behaviour::new(&scenario.behaviour, scenario.actions.len(), None);
-            let mut samples: Vec<Sample> = Vec::with_capacity(test.ticks as usize);
-            for t in 0..test.ticks {
-                let inputs = prediction_inputs(scenario, |id| horde.prediction(id));
-                features
-                    .encode(&obs.values, &inputs, &mut x)
-                    .map_err(|source| RunError::Horde {
-                        tick: t,
-                        at: format!(" (control test, {policy} episode {i})"),
-                        source,
-                    })?;
-                let a = if policy == "greedy" {
-                    horde
-                        .greedy_action(demon, &x)
-                        .map_err(|source| RunError::Horde {
-                            tick: t,
-                            at: format!(" (control test, episode {i})"),
-                            source,
-                        })?
-                } else {
-                    behaviour.choose(t, &obs, None, rng).0
-                };
-                obs = robot
-                    .step(&Command::Discrete(a))
-                    .map_err(|source| RunError::Robot { tick: t, source })?;
-                let pose = robot.pose().ok_or_else(|| {
-                    RunError::Other("the control test needs a simulated robot".into())
-                })?;
-                let predictions = horde.predictions();
-                let (cumulant, _) =
-                    cumulant_and_gamma(scenario, test.demon, &obs.values, &x, &predictions);
-                let distance = (pose.x - goal[0]).hypot(pose.y - goal[1]);
-                writeln!(
-                    csv,
-                    "{policy},{i},{t},{},{},{},{},{},{},{}",
-                    obs.time,
-                    pose.x,
-                    pose.y,
-                    pose.theta,
-                    distance,
-                    cumulant,
-                    scenario.actions.name(a).unwrap_or("?")
-                )
-                .map_err(write_error)?;
-                samples.push(Sample {
-                    time: obs.time,
-                    pose,
-                    distance,
-                    cumulant,
-                });
+            let driver: Box<dyn Policy> = if policy == "greedy" {
+                Box::new(Greedy::without_exploration(test.demon))
+            } else {
+                policies::build(scenario)
+            };
+            let at = move |_| format!(" (control test, {policy} episode {i})");
+            let mut engine = Engine::start(
+                scenario,
+                robot,
+                features,
+                horde,
+                driver,
+                rng,
+                Start::frozen(false, at),
+            )?;
+            let mut episode = Episode {
+                scenario,
+                demon: test.demon,
+                goal,
+                label: (policy, i),
+                csv: &mut csv,
+                csv_path: &csv_path,
+                samples: Vec::with_capacity(test.ticks as usize),
+            };
+            for _ in 0..test.ticks {
+                engine.tick(&mut [&mut episode])?;
             }
+            let samples = episode.samples;
             runs.push(judge_episode(policy, i, theta, &samples, test));
             trajectories.push((policy.to_owned(), samples));
         }
@@ -251,6 +219,60 @@ pub fn run_control_test(
         control_plot(scenario, &summary, &trajectories, &out.join("control.png"))?;
     }
     Ok(summary)
+}
+
+/// Records an episode, tick by tick: its rows of `episodes.csv` and its samples.
+struct Episode<'a> {
+    scenario: &'a Scenario,
+    demon: usize,
+    goal: [f64; 2],
+    /// The policy's name and the episode's number.
+    label: (&'a str, usize),
+    csv: &'a mut std::io::BufWriter<std::fs::File>,
+    csv_path: &'a Path,
+    samples: Vec<Sample>,
+}
+
+impl Observer for Episode<'_> {
+    fn transition(&mut self, tr: &Transition<'_>) -> Result<(), RunError> {
+        let pose = tr
+            .robot
+            .pose()
+            .ok_or_else(|| RunError::Other("the control test needs a simulated robot".into()))?;
+        // The cumulant at `S_{t+1}`, with the features of `S_t` as the test always read it.
+        let (cumulant, _) = cumulant_and_gamma(
+            self.scenario,
+            self.demon,
+            &tr.obs_tp1.values,
+            tr.x_t,
+            tr.v_tp1,
+        );
+        let distance = (pose.x - self.goal[0]).hypot(pose.y - self.goal[1]);
+        let (policy, i) = self.label;
+        writeln!(
+            self.csv,
+            "{policy},{i},{},{},{},{},{},{},{},{}",
+            tr.t,
+            tr.obs_tp1.time,
+            pose.x,
+            pose.y,
+            pose.theta,
+            distance,
+            cumulant,
+            self.scenario.actions.name(tr.a_t).unwrap_or("?")
+        )
+        .map_err(|source| RunError::Write {
+            path: self.csv_path.to_owned(),
+            source,
+        })?;
+        self.samples.push(Sample {
+            time: tr.obs_tp1.time,
+            pose,
+            distance,
+            cumulant,
+        });
+        Ok(())
+    }
 }
 
 /// Whether an episode reached the goal and stayed for its last quarter, and its figures.

@@ -27,24 +27,24 @@
 //! The run writes `excursions.csv` (one row per tested demon), `excursions.png` (the median
 //! NMSE over the run, all demons and external and internal sensors apart, thesis Fig. 8.3),
 //! and with RUPEE-monitored demons `rupee-rmse.png` (each demon's final RUPEE_vec against its
-//! excursion RMSE, thesis §8.4.2), and adds an `"excursions"` object to `summary.json`.
+//! excursion RMSE, thesis §8.4.2), and gives the `"excursions"` object of `summary.json`.
+//!
+//! The policy itself (the phase machine) is [`ExcursionPolicy`](super::policies::ExcursionPolicy);
+//! this module validates its table and scores the tests.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use rand::Rng;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
-use super::behaviour::BehaviourSpec;
 use super::config::Scenario;
 use super::error::{RunError, ScenarioError, SourceText};
 use super::plot::{Curve, Panel, draw};
 use super::report::median;
 use super::runner::write_file;
 use crate::horde::{Cumulant, DemonId, Horde, TargetPolicy, Termination, UnbiasedEma};
-use crate::robot::{ActionSet, Legend, Observation};
+use crate::robot::{ActionSet, Legend};
 use crate::sim::{RecoverToCentre, RecoveryParams};
 
 /// The thesis's test length (§8.4.1: `ln(10⁻⁵) / ln(0.8)`, rounded up).
@@ -253,27 +253,11 @@ pub(crate) fn spec(
     })
 }
 
-/// What the driver is doing.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Phase {
-    /// The random behaviour, learned from; `learned` once it has taken a tick since the last
-    /// test (a test starts only after a learned tick, as in Algorithm 1).
-    Behaviour {
-        learned: bool,
-    },
-    /// Test policy `action`, `left` more ticks after this one.
-    Test {
-        action: usize,
-        left: u64,
-    },
-    Recovery,
-}
-
 /// One test's measurement in progress.
 #[derive(Debug)]
 struct Active {
     start: u64,
-    /// Indices into [`Excursions::tested`].
+    /// Indices into [`ExcursionScoring::tested`].
     demons: Vec<usize>,
     v: Vec<f64>,
     g: Vec<f64>,
@@ -291,40 +275,25 @@ struct Tested {
     z_max: f64,
 }
 
-/// The excursions of a run: the phase machine that picks test and recovery actions, and the
-/// measurement of the tested demons.
+/// The measurement of the tested demons on the excursions of a run (the excursions policy,
+/// [`ExcursionPolicy`](super::policies::ExcursionPolicy), tells it when a test starts).
 #[derive(Debug)]
-pub struct Excursions {
+pub struct ExcursionScoring {
     spec: ExcursionSpec,
-    recovery: Option<RecoverToCentre>,
-    phase: Phase,
-    /// Whether the action of the current tick is learned from.
-    learning: bool,
     tested: Vec<Tested>,
     /// Per action: the indices into `tested` of the demons whose target policy it is.
     by_action: Vec<Vec<usize>>,
     active: Option<Active>,
     tests: u64,
-    test_ticks: u64,
-    recovery_ticks: u64,
-    learned_ticks: u64,
+    /// Ticks of tests, of recoveries and of the random behaviour (learned from).
+    pub(crate) test_ticks: u64,
+    pub(crate) recovery_ticks: u64,
+    pub(crate) learned_ticks: u64,
 }
 
-impl Excursions {
-    /// The excursions of `scenario`, when its behaviour has them.
-    pub fn new(scenario: &Scenario) -> Option<Self> {
-        let BehaviourSpec::Excursions(spec) = &scenario.behaviour else {
-            return None;
-        };
-        let recovery = spec.recovery.as_ref().map(|params| {
-            RecoverToCentre::new(
-                &scenario.legend,
-                &scenario.actions,
-                params,
-                scenario.control_period,
-            )
-            .expect("the recovery was built during validation")
-        });
+impl ExcursionScoring {
+    /// The tested demons of `scenario`, whose behaviour is `spec`.
+    pub fn new(scenario: &Scenario, spec: &ExcursionSpec) -> Self {
         let mut by_action = vec![Vec::new(); scenario.actions.len()];
         let mut tested = Vec::new();
         for (k, d) in scenario.demons.iter().enumerate() {
@@ -342,11 +311,8 @@ impl Excursions {
                 });
             }
         }
-        Some(Self {
+        Self {
             spec: spec.clone(),
-            recovery,
-            phase: Phase::Behaviour { learned: false },
-            learning: true,
             tested,
             by_action,
             active: None,
@@ -354,76 +320,25 @@ impl Excursions {
             test_ticks: 0,
             recovery_ticks: 0,
             learned_ticks: 0,
-        })
+        }
     }
 
-    /// The action of tick `tick` when a test or the recovery picks it (with μ = 1), or `None`
-    /// when the random behaviour does (the runner asks it). A test starting now records the
-    /// predictions `predictions` (`V_t`) of the demons it tests.
-    pub fn choose(
-        &mut self,
-        tick: u64,
-        obs: &Observation,
-        predictions: &[f64],
-        rng: &mut ChaCha8Rng,
-    ) -> Option<(usize, f64)> {
-        if self.phase == Phase::Recovery {
-            match self.recovery.as_mut().and_then(|r| r.act(obs)) {
-                Some(a) => {
-                    self.learning = false;
-                    self.recovery_ticks += 1;
-                    return Some((a, 1.0));
-                }
-                None => self.phase = Phase::Behaviour { learned: false },
-            }
-        }
-        if self.phase == (Phase::Behaviour { learned: true })
-            && rng.random::<f64>() < self.spec.probability
-        {
-            let action = self.spec.policies[rng.random_range(0..self.spec.policies.len())];
-            let demons = self.by_action[action].clone();
-            self.active = Some(Active {
-                start: tick,
-                v: demons
-                    .iter()
-                    .map(|&i| predictions[self.tested[i].demon])
-                    .collect(),
-                g: vec![0.0; demons.len()],
-                discount: vec![1.0; demons.len()],
-                demons,
-                steps: 0,
-            });
-            self.tests += 1;
-            self.phase = Phase::Test {
-                action,
-                left: self.spec.ticks,
-            };
-        }
-        if let Phase::Test { action, left } = self.phase {
-            self.phase = if left > 1 {
-                Phase::Test {
-                    action,
-                    left: left - 1,
-                }
-            } else {
-                if let Some(r) = &mut self.recovery {
-                    r.start();
-                }
-                Phase::Recovery
-            };
-            self.learning = false;
-            self.test_ticks += 1;
-            return Some((action, 1.0));
-        }
-        self.phase = Phase::Behaviour { learned: true };
-        self.learning = true;
-        self.learned_ticks += 1;
-        None
-    }
-
-    /// Whether this tick's transition is learned from (its action was the random behaviour's).
-    pub fn learning(&self) -> bool {
-        self.learning
+    /// A test of constant action `action` starts at tick `tick`: it records the predictions
+    /// `V_t` of the demons it tests.
+    pub fn start(&mut self, tick: u64, action: usize, predictions: &[f64]) {
+        let demons = self.by_action[action].clone();
+        self.active = Some(Active {
+            start: tick,
+            v: demons
+                .iter()
+                .map(|&i| predictions[self.tested[i].demon])
+                .collect(),
+            g: vec![0.0; demons.len()],
+            discount: vec![1.0; demons.len()],
+            demons,
+            steps: 0,
+        });
+        self.tests += 1;
     }
 
     /// After tick `tick`: `z_gamma(k)` gives `(Z_{t+1}, γ_{t+1})` of demon `k`. Tracks each
@@ -873,22 +788,6 @@ fn scatter_plot(r: &RupeeComparison, path: &Path) -> Result<(), RunError> {
         }],
         path,
     )
-}
-
-/// Adds the `"excursions"` object to the `summary.json` in `out`.
-pub fn add_to_summary(out: &Path, excursions: serde_json::Value) -> Result<(), RunError> {
-    let path = out.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|source| RunError::Write {
-        path: path.clone(),
-        source,
-    })?;
-    let mut summary: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| RunError::Other(format!("{} is not JSON: {e}", path.display())))?;
-    if let Some(map) = summary.as_object_mut() {
-        map.insert("excursions".into(), excursions);
-    }
-    let text = serde_json::to_string_pretty(&summary).expect("a summary serialises");
-    write_file(&path, text.as_bytes())
 }
 
 #[cfg(test)]

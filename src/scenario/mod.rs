@@ -13,11 +13,14 @@ mod behaviour;
 mod camera;
 mod config;
 mod control;
+mod engine;
 mod error;
 mod excursions;
 mod measures;
+mod observers;
 mod pictures;
 pub mod plot;
+pub mod policies;
 mod robots;
 mod runner;
 mod schema;
@@ -30,17 +33,20 @@ pub mod log;
 pub mod report;
 
 pub use adaptive::UdeAdaptive;
-pub use behaviour::{Behaviour, BehaviourSpec, WallFollower};
+pub use behaviour::{BehaviourSpec, WallFollower};
 pub use camera::CameraRobot;
 pub use config::{
     Checks, ControlTest, DemonSpec, EventKind, Overrides, PredictionInput, RecordSpec, RobotFile,
     Scenario, ScheduledEvent, WorldEvent, parse, parse_reader, parse_str,
 };
 pub use control::{ControlSummary, EpisodeReport};
+pub use engine::{Chosen, Engine, Learning, Observer, RUNAWAY, Start, StoredStream, Transition};
 pub use error::{RunError, ScenarioError};
-pub use excursions::{ExcursionSpec, Excursions};
+pub use excursions::{ExcursionScoring, ExcursionSpec};
 pub use measures::{Measure, MeasureCheck, MeasureKind, Measures};
+pub use observers::{Finish, RunEnd};
 pub use pictures::{Painter, RenderSpec, SnapshotOptions, ViewKind, camera_of, snapshot};
+pub use report::RunReport;
 pub use robots::{
     CameraSpec, LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SerialSpec,
     SerialTarget, SimView, SimulatedKind, build_robot,

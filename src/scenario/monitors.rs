@@ -390,7 +390,7 @@ impl MonitorRecorder {
     /// Finishes `monitors.csv`, draws the plots (with `plots`), and returns the summary and the
     /// results of `[checks.monitor_event]`.
     pub fn finish(
-        mut self,
+        &mut self,
         scenario: &Scenario,
         ms_per_tick: f64,
         actions: &[usize],

@@ -16,16 +16,17 @@ use image::RgbImage;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::behaviour::Behaviour;
-use super::config::{EventKind, Overrides, Scenario};
+use super::config::{Overrides, Scenario};
+use super::engine::{Engine, Observer, Start, Transition};
 use super::error::RunError;
 use super::log::{LogData, ReadOptions};
+use super::policies::{self, Policy, Recorded};
 use super::robots::{RobotSpec, ScenarioRobot, SimView, SimulatedKind, build_robot};
 use super::runner::RunFile;
 use crate::render::{
     Bar, CameraPose, Overlay, RenderError, Renderer, RobotVisual, Scene, TrailPoint, View,
 };
-use crate::robot::{Command, Observation};
+use crate::robot::Observation;
 
 /// Which view a picture is taken from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -151,119 +152,40 @@ pub struct SnapshotOptions {
     pub out: Option<PathBuf>,
 }
 
-/// The actions a re-simulation takes: a log's, or a behaviour's.
-enum Actions<'a> {
-    Logged {
-        log: LogData,
-        indices: Vec<usize>,
-        demon: Option<usize>,
-    },
-    Behaviour(Box<Behaviour<'a>>, ChaCha8Rng),
+/// The log of the run a snapshot re-simulates: its actions (as indices) and the column of the
+/// demon that colours the trail.
+struct Logged {
+    log: LogData,
+    indices: Vec<usize>,
+    demon: Option<usize>,
 }
 
 /// Draws the pictures `options` asks for, from a run directory or a scenario file; returns the
-/// paths written, in order.
+/// paths written, in order. The engine re-simulates the run with a frozen Horde, taking the
+/// log's actions (a run directory) or the behaviour's (a scenario file).
 pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>, RunError> {
-    let other = |m: String| RunError::Other(m);
     if options.at.is_empty() || options.views.is_empty() {
-        return Err(other(
+        return Err(RunError::Other(
             "nothing to draw: give at least one tick and one view".into(),
         ));
     }
     let is_run = source.is_dir();
-    let (scenario, default_out) = if is_run {
-        let run = RunFile::read(source).map_err(|e| {
-            other(format!(
-                "`{}` is not a run directory: cannot read its run.json: {e}",
-                source.display()
-            ))
-        })?;
-        let overrides = Overrides {
-            seed: Some(run.seed),
-            ticks: Some(run.ticks),
-            replay_log: None,
-        };
-        let s = run.parse_scenario(source, &overrides)?;
-        (s, source.join("snapshots"))
-    } else {
-        let s = super::parse(source, &Overrides::default())?;
-        (s, PathBuf::from("snapshots"))
-    };
-    if !matches!(scenario.robot, RobotSpec::Simulated { .. }) {
-        return Err(other(format!(
-            "`{}` drives a replayed log, which has no world to draw: render the run that \
-             recorded it",
-            source.display()
-        )));
-    }
+    let (scenario, default_out) = snapshot_source(source)?;
     let last = *options.at.iter().max().expect("checked non-empty");
     if last > scenario.ticks {
-        return Err(other(format!(
+        return Err(RunError::Other(format!(
             "tick {last} is past the end of `{}` ({} ticks)",
             source.display(),
             scenario.ticks
         )));
     }
     if options.demon.is_some() && !is_run {
-        return Err(other(
+        return Err(RunError::Other(
             "`--demon` colours the trail by a logged prediction: give a run directory".into(),
         ));
     }
-    let mut actions = if is_run {
-        let log = LogData::read(
-            &source.join("log.csv"),
-            &ReadOptions {
-                keep_predictions: options.demon.is_some(),
-                ..ReadOptions::default()
-            },
-        )?;
-        let names = log.actions.as_ref().ok_or_else(|| {
-            other(format!(
-                "{}: the log records no actions",
-                log.path.display()
-            ))
-        })?;
-        if (log.len() as u64) <= last {
-            return Err(other(format!(
-                "{}: the log has {} rows, so no tick {last}",
-                log.path.display(),
-                log.len()
-            )));
-        }
-        let indices = names
-            .iter()
-            .take(last as usize)
-            .map(|n| {
-                scenario
-                    .actions
-                    .index_of(n)
-                    .ok_or_else(|| other(format!("{}: unknown action `{n}`", log.path.display())))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let demon = match &options.demon {
-            None => None,
-            Some(d) => Some(
-                log.prediction_names
-                    .iter()
-                    .position(|p| p == d)
-                    .ok_or_else(|| {
-                        other(format!(
-                            "{}: no prediction of demon `{d}` is logged (logged: {})",
-                            log.path.display(),
-                            if log.prediction_names.is_empty() {
-                                "none".to_owned()
-                            } else {
-                                log.prediction_names.join(", ")
-                            }
-                        ))
-                    })?,
-            ),
-        };
-        Actions::Logged {
-            log,
-            indices,
-            demon,
-        }
+    let logged = if is_run {
+        Some(logged_actions(source, &scenario, options, last)?)
     } else {
         if matches!(
             scenario.behaviour,
@@ -275,20 +197,13 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
                 scenario.name
             )));
         }
-        Actions::Behaviour(
-            Box::new(Behaviour::new(
-                &scenario.behaviour,
-                scenario.actions.len(),
-                None,
-            )),
-            ChaCha8Rng::seed_from_u64(scenario.seed),
-        )
+        None
     };
 
     let out = options.out.clone().unwrap_or(default_out);
     let single_file = out.extension().is_some_and(|e| e == "png");
     if single_file && options.at.len() * options.views.len() > 1 {
-        return Err(other(format!(
+        return Err(RunError::Other(format!(
             "`--out {}` names one PNG file, but {} pictures are asked for: give a directory",
             out.display(),
             options.at.len() * options.views.len()
@@ -305,75 +220,218 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
             source,
         })?;
     }
+    let mut shots = Snapshots {
+        scenario: &scenario,
+        options,
+        logged: logged.as_ref(),
+        painter: Painter::new()?,
+        file: single_file.then_some(out),
+        dir,
+        trail: Vec::new(),
+        written: Vec::new(),
+    };
+    resimulate(&scenario, logged.as_ref(), last, &mut shots)?;
+    Ok(shots.written)
+}
 
+/// The scenario of a run directory (with the seed and length it ran with) or of a scenario
+/// file, and where its snapshots go by default.
+fn snapshot_source(source: &Path) -> Result<(Scenario, PathBuf), RunError> {
+    let (scenario, default_out) = if source.is_dir() {
+        let run = RunFile::read(source).map_err(|e| {
+            RunError::Other(format!(
+                "`{}` is not a run directory: cannot read its run.json: {e}",
+                source.display()
+            ))
+        })?;
+        let overrides = Overrides {
+            seed: Some(run.seed),
+            ticks: Some(run.ticks),
+            replay_log: None,
+        };
+        let s = run.parse_scenario(source, &overrides)?;
+        (s, source.join("snapshots"))
+    } else {
+        let s = super::parse(source, &Overrides::default())?;
+        (s, PathBuf::from("snapshots"))
+    };
+    if !matches!(scenario.robot, RobotSpec::Simulated { .. }) {
+        return Err(RunError::Other(format!(
+            "`{}` drives a replayed log, which has no world to draw: render the run that \
+             recorded it",
+            source.display()
+        )));
+    }
+    Ok((scenario, default_out))
+}
+
+/// The actions of the first `last` rows of a run directory's log, and the logged prediction
+/// column of `options.demon`.
+fn logged_actions(
+    source: &Path,
+    scenario: &Scenario,
+    options: &SnapshotOptions,
+    last: u64,
+) -> Result<Logged, RunError> {
+    let other = RunError::Other;
+    let log = LogData::read(
+        &source.join("log.csv"),
+        &ReadOptions {
+            keep_predictions: options.demon.is_some(),
+            ..ReadOptions::default()
+        },
+    )?;
+    let names = log.actions.as_ref().ok_or_else(|| {
+        other(format!(
+            "{}: the log records no actions",
+            log.path.display()
+        ))
+    })?;
+    if (log.len() as u64) <= last {
+        return Err(other(format!(
+            "{}: the log has {} rows, so no tick {last}",
+            log.path.display(),
+            log.len()
+        )));
+    }
+    let indices = names
+        .iter()
+        .take(last as usize)
+        .map(|n| {
+            scenario
+                .actions
+                .index_of(n)
+                .ok_or_else(|| other(format!("{}: unknown action `{n}`", log.path.display())))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let demon = match &options.demon {
+        None => None,
+        Some(d) => Some(
+            log.prediction_names
+                .iter()
+                .position(|p| p == d)
+                .ok_or_else(|| {
+                    other(format!(
+                        "{}: no prediction of demon `{d}` is logged (logged: {})",
+                        log.path.display(),
+                        if log.prediction_names.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            log.prediction_names.join(", ")
+                        }
+                    ))
+                })?,
+        ),
+    };
+    Ok(Logged {
+        log,
+        indices,
+        demon,
+    })
+}
+
+/// Plays ticks `0..last` of `scenario` on a fresh robot with the engine (the Horde frozen, the
+/// world events played), showing `shots` each tick and the state at `last`.
+fn resimulate(
+    scenario: &Scenario,
+    logged: Option<&Logged>,
+    last: u64,
+    shots: &mut Snapshots<'_>,
+) -> Result<(), RunError> {
     let mut robot = build_robot(&scenario.robot, scenario.seed)
         .map_err(|source| RunError::Robot { tick: 0, source })?;
-    let mut painter = Painter::new()?;
-    let mut obs = robot
-        .observe()
-        .map_err(|source| RunError::Robot { tick: 0, source })?;
-    let mut trail: Vec<TrailPoint> = Vec::new();
-    let mut written = Vec::new();
-    let mut events = scenario.events.iter().peekable();
-    for t in 0..=last {
+    let features = scenario.feature_function();
+    let mut horde = scenario.build_horde(features.n());
+    let policy: Box<dyn Policy> = match logged {
+        Some(l) => Box::new(Recorded::new(l.indices.clone(), None)),
+        None => policies::build(scenario),
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+    let mut engine = Engine::start(
+        scenario,
+        robot.as_mut(),
+        &features,
+        &mut horde,
+        policy,
+        &mut rng,
+        Start::frozen(true, |_| String::new()),
+    )?;
+    shots.draw(0, engine.robot(), engine.observation())?;
+    for _ in 0..last {
+        engine.tick(&mut [&mut *shots])?;
+    }
+    Ok(())
+}
+
+/// Draws a re-simulation's pictures at the ticks asked for.
+struct Snapshots<'a> {
+    scenario: &'a Scenario,
+    options: &'a SnapshotOptions,
+    logged: Option<&'a Logged>,
+    painter: Painter,
+    /// The one PNG file to write, or `None`: files in `dir`.
+    file: Option<PathBuf>,
+    dir: PathBuf,
+    trail: Vec<TrailPoint>,
+    written: Vec<PathBuf>,
+}
+
+impl Snapshots<'_> {
+    /// Tick `t`: the robot at `S_t`, before the events of the tick.
+    fn draw(
+        &mut self,
+        t: u64,
+        robot: &dyn ScenarioRobot,
+        obs: &Observation,
+    ) -> Result<(), RunError> {
         let sim = robot
             .sim_view()
-            .ok_or_else(|| other("the robot is not simulated".into()))?;
-        let value = match &actions {
-            Actions::Logged {
-                log,
-                demon: Some(k),
-                ..
-            } => Some(log.predictions(t as usize)[*k]),
-            _ => None,
-        };
-        trail.push(TrailPoint {
+            .ok_or_else(|| RunError::Other("the robot is not simulated".into()))?;
+        let value = self
+            .logged
+            .and_then(|l| Some(l.log.predictions(t as usize)[l.demon?]));
+        self.trail.push(TrailPoint {
             position: [sim.pose.x, sim.pose.y],
             value,
         });
-        if options.at.contains(&t) {
-            if let Actions::Logged { log, .. } = &actions {
-                check_against_log(&scenario, &obs, log, t);
-            }
-            for &view in &options.views {
-                let overlay = Overlay {
-                    trail: if options.trail {
-                        trail.clone()
-                    } else {
-                        Vec::new()
-                    },
-                    caption: Some(format!("{} t={t}", scenario.name)),
-                    ..Overlay::default()
-                };
-                let image = painter.paint(&sim, view, options.width, options.height, &overlay)?;
-                let path = if single_file {
-                    out.clone()
+        if !self.options.at.contains(&t) {
+            return Ok(());
+        }
+        if let Some(l) = self.logged {
+            check_against_log(self.scenario, obs, &l.log, t);
+        }
+        let options = self.options;
+        for &view in &options.views {
+            let overlay = Overlay {
+                trail: if options.trail {
+                    self.trail.clone()
                 } else {
-                    dir.join(format!("{}-{}-{t:06}.png", scenario.name, view.name()))
-                };
-                crate::render::save_png(&image, &path)?;
-                written.push(path);
-            }
+                    Vec::new()
+                },
+                caption: Some(format!("{} t={t}", self.scenario.name)),
+                ..Overlay::default()
+            };
+            let image = self
+                .painter
+                .paint(&sim, view, options.width, options.height, &overlay)?;
+            let path = match &self.file {
+                Some(file) => file.clone(),
+                None => self
+                    .dir
+                    .join(format!("{}-{}-{t:06}.png", self.scenario.name, view.name())),
+            };
+            crate::render::save_png(&image, &path)?;
+            self.written.push(path);
         }
-        if t == last {
-            break;
-        }
-        while let Some(e) = events.next_if(|e| e.tick == t) {
-            if let EventKind::World(w) = &e.kind {
-                robot
-                    .apply(w)
-                    .map_err(|source| RunError::Robot { tick: t, source })?;
-            }
-        }
-        let a_t = match &mut actions {
-            Actions::Logged { indices, .. } => indices[t as usize],
-            Actions::Behaviour(behaviour, rng) => behaviour.choose(t, &obs, None, rng).0,
-        };
-        obs = robot
-            .step(&Command::Discrete(a_t))
-            .map_err(|source| RunError::Robot { tick: t, source })?;
+        Ok(())
     }
-    Ok(written)
+}
+
+impl Observer for Snapshots<'_> {
+    /// `S_{t+1}`, before the events of tick `t + 1`.
+    fn transition(&mut self, tr: &Transition<'_>) -> Result<(), RunError> {
+        self.draw(tr.t + 1, tr.robot, tr.obs_tp1)
+    }
 }
 
 /// Warns when the re-simulated observation of tick `t` is not the one the log recorded (the
@@ -546,10 +604,10 @@ impl Recorder {
     }
 
     /// Finishes the video; returns the files written (the GIF, frames and snapshots).
-    pub fn finish(mut self) -> Vec<PathBuf> {
+    pub fn finish(&mut self) -> Vec<PathBuf> {
         if let Some(frames) = self.frames.take() {
             self.written.extend(frames.finish());
         }
-        self.written
+        std::mem::take(&mut self.written)
     }
 }

@@ -176,11 +176,17 @@ pub struct Summary {
     /// `[checks.action_after_event]`: how often an action was chosen around an event.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub action_event: Option<super::monitors::ActionEvent>,
+    /// Behaviour `excursions`: the tests' scores (thesis §8.4.1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub excursions: Option<serde_json::Value>,
 }
 
-/// What the runner knows about a finished run.
-#[derive(Clone, Debug)]
-pub struct RunFacts {
+/// A finished run, as its observers and the run loop filled it in: what `summary.json` and the
+/// other reports are written from, once.
+#[derive(Clone, Debug, Default)]
+pub struct RunReport {
+    /// The evaluated demons' predictions, cumulants and γ, tick by tick.
+    pub series: Vec<Series>,
     pub ticks: u64,
     pub wall_seconds: f64,
     pub overruns: u64,
@@ -199,6 +205,11 @@ pub struct RunFacts {
     pub monitors: Option<(super::monitors::MonitorSummary, Vec<CheckResult>)>,
     /// `[checks.action_after_event]`, measured and judged.
     pub action_event: Option<(super::monitors::ActionEvent, Vec<CheckResult>)>,
+    /// Behaviour `excursions`' scores.
+    pub excursions: Option<serde_json::Value>,
+    /// The run's transitions `(S_t, A_t, μ_t)`, for the further passes of `[training]` (not
+    /// reported).
+    pub stream: Option<Vec<(Vec<f64>, usize, f64)>>,
 }
 
 /// A demon's predictions against those of the best static weights for its returns, over the
@@ -494,10 +505,10 @@ pub fn judge_control(
 /// Writes `summary.json`, `metrics.csv`, `demons.csv` and the plots of a finished run.
 pub fn write_reports(
     scenario: &Scenario,
-    series: &[Series],
-    facts: &RunFacts,
+    facts: &RunReport,
     out: &Path,
 ) -> Result<Summary, RunError> {
+    let series = &facts.series;
     let evaluation = evaluate(scenario, series, facts.ticks, scenario.control_period);
     let ticks_per_second = facts.ticks as f64 / facts.wall_seconds.max(1e-9);
     let mut checks = judge(
@@ -556,6 +567,7 @@ pub fn write_reports(
         experiments: facts.experiments.clone(),
         monitors: facts.monitors.as_ref().map(|m| m.0.clone()),
         action_event: facts.action_event.as_ref().map(|a| a.0.clone()),
+        excursions: facts.excursions.clone(),
     };
     write_file(
         &out.join("summary.json"),

@@ -25,8 +25,8 @@
 //!   the Home Base's beacon codes, odometry, a battery that drains and charges on the dock, all
 //!   in 15 ms packets; [`CameraPose`] is where its camera looks, for a renderer. Its parameters
 //!   are [`SimConfig`]'s `create` table ([`CreateParams`]).
-//! - [`RightWallFollower`], [`RandomWithPersistence`] and [`RecoverToCentre`] (thesis §8.4.1)
-//!   are behaviours that need only the observation (and an RNG).
+//! - [`RecoverToCentre`] (thesis §8.4.1) is the excursions' recovery, a behaviour that needs only
+//!   the observation.
 //!
 //! This module knows nothing of learning (`horde`); it meets the learner only through the robot
 //! seam.
@@ -47,9 +47,7 @@ mod sensors;
 mod world;
 
 pub use battery::{BatteryParams, ChargeState};
-pub use behaviour::{
-    RandomWithPersistence, RecoverToCentre, RecoveryParams, RightWallFollower, WallFollowerParams,
-};
+pub use behaviour::{RecoverToCentre, RecoveryParams};
 pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
 pub use create::{BUMPER_FORCE, BUMPER_OVERLAP_DEG, CameraPose, SimCreate};
 pub use create_config::{

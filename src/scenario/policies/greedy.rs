@@ -1,0 +1,45 @@
+//! `kind = "greedy"`: the greedy policy of a control demon (thesis §6.3), with a uniformly
+//! random action instead with probability `epsilon`.
+
+use super::{Choice, Policy, PolicyContext, epsilon_greedy};
+use crate::horde::{DemonId, HordeError};
+
+/// ε-greedy in the learned action values of control demon `demon`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Greedy {
+    demon: DemonId,
+    /// `None`: the greedy action always, with nothing drawn.
+    epsilon: Option<f64>,
+    n_actions: usize,
+}
+
+impl Greedy {
+    /// Demon `demon` (its index in the scenario) over `n_actions` actions.
+    pub fn new(demon: usize, epsilon: f64, n_actions: usize) -> Self {
+        Self {
+            demon: DemonId(demon),
+            epsilon: Some(epsilon),
+            n_actions,
+        }
+    }
+
+    /// The greedy action always (μ = 1), drawing no random number: the policy a control test
+    /// measures.
+    pub fn without_exploration(demon: usize) -> Self {
+        Self {
+            demon: DemonId(demon),
+            epsilon: None,
+            n_actions: 1,
+        }
+    }
+}
+
+impl Policy for Greedy {
+    fn choose(&mut self, cx: &mut PolicyContext<'_>) -> Result<Choice, HordeError> {
+        let rule = cx.horde.greedy_action(self.demon, cx.x_t)?;
+        Ok(Choice::learned(match self.epsilon {
+            Some(epsilon) => epsilon_greedy(rule, epsilon, self.n_actions, cx.rng),
+            None => (rule, 1.0),
+        }))
+    }
+}
