@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::behaviour::BehaviourSpec;
 use super::config::{ControlTest, Scenario};
-use super::engine::{Engine, Observer, Start, Transition, cumulant_and_gamma};
+use super::engine::{Engine, Observer, Parts, Start, Transition, cumulant_and_gamma};
 use super::error::RunError;
 use super::plot::{Curve, PALETTE, Panel, draw};
 use super::policies::{self, Greedy, Policy};
@@ -92,18 +92,7 @@ pub fn run_control_test(
     out: &Path,
 ) -> Result<ControlSummary, RunError> {
     let robot_error = |source| RunError::Robot { tick: 0, source };
-    let goal = robot.landmark(&test.goal).ok_or_else(|| {
-        RunError::Other(format!(
-            "the robot's world has no landmark `{}` for the control test's goal",
-            test.goal
-        ))
-    })?;
-    let start = match test.start {
-        Some(s) => s,
-        None => robot.landmark("centre").ok_or_else(|| {
-            RunError::Other("the robot's world has no centre for the control test".into())
-        })?,
-    };
+    let (goal, start) = goal_and_start(robot, test)?;
     let away = (start[1] - goal[1]).atan2(start[0] - goal[0]);
     let heading = |i: usize| {
         let spread = test.heading_spread_deg.to_radians();
@@ -124,21 +113,11 @@ pub fn run_control_test(
         &["greedy"]
     };
     let csv_path = out.join("episodes.csv");
-    let mut csv = std::io::BufWriter::new(std::fs::File::create(&csv_path).map_err(|source| {
-        RunError::Write {
-            path: csv_path.clone(),
-            source,
-        }
-    })?);
+    let mut csv = episodes_csv(&csv_path)?;
     let write_error = |source| RunError::Write {
         path: csv_path.clone(),
         source,
     };
-    writeln!(
-        csv,
-        "policy,episode,tick,time,x,y,heading,distance,cumulant,action"
-    )
-    .map_err(write_error)?;
 
     let mut runs = Vec::new();
     let mut trajectories: Vec<(String, Vec<Sample>)> = Vec::new();
@@ -158,15 +137,15 @@ pub fn run_control_test(
                 policies::build(scenario)
             };
             let at = move |_| format!(" (control test, {policy} episode {i})");
-            let mut engine = Engine::start(
+            let parts = Parts {
                 scenario,
                 robot,
                 features,
                 horde,
-                driver,
+                policy: driver,
                 rng,
-                Start::frozen(false, at),
-            )?;
+            };
+            let mut engine = Engine::start(parts, Start::frozen(false, at))?;
             let mut episode = Episode {
                 scenario,
                 demon: test.demon,
@@ -219,6 +198,41 @@ pub fn run_control_test(
         control_plot(scenario, &summary, &trajectories, &out.join("control.png"))?;
     }
     Ok(summary)
+}
+
+/// The control test's goal and start, from the robot's world.
+fn goal_and_start(
+    robot: &dyn ScenarioRobot,
+    test: &ControlTest,
+) -> Result<([f64; 2], [f64; 2]), RunError> {
+    let goal = robot.landmark(&test.goal).ok_or_else(|| {
+        RunError::Other(format!(
+            "the robot's world has no landmark `{}` for the control test's goal",
+            test.goal
+        ))
+    })?;
+    let start = match test.start {
+        Some(s) => s,
+        None => robot.landmark("centre").ok_or_else(|| {
+            RunError::Other("the robot's world has no centre for the control test".into())
+        })?,
+    };
+    Ok((goal, start))
+}
+
+/// Creates `episodes.csv` with its header.
+fn episodes_csv(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, RunError> {
+    let write_error = |source| RunError::Write {
+        path: path.to_owned(),
+        source,
+    };
+    let mut csv = std::io::BufWriter::new(std::fs::File::create(path).map_err(write_error)?);
+    writeln!(
+        csv,
+        "policy,episode,tick,time,x,y,heading,distance,cumulant,action"
+    )
+    .map_err(write_error)?;
+    Ok(csv)
 }
 
 /// Records an episode, tick by tick: its rows of `episodes.csv` and its samples.

@@ -184,14 +184,20 @@ fn line_of(replay: Option<&Replay>, row: u64) -> String {
     }
 }
 
+/// What an engine drives: the robot, the features, the Horde, the policy and its random
+/// stream, for `scenario`.
+pub struct Parts<'s, 'r> {
+    pub scenario: &'s Scenario,
+    pub robot: &'r mut dyn ScenarioRobot,
+    pub features: &'r FeatureFunction,
+    pub horde: &'r mut Horde,
+    pub policy: Box<dyn Policy + 's>,
+    pub rng: &'r mut ChaCha8Rng,
+}
+
 /// The robot, features, Horde and policy in lockstep (see the module docs).
 pub struct Engine<'s, 'r> {
-    scenario: &'s Scenario,
-    robot: &'r mut dyn ScenarioRobot,
-    features: &'r FeatureFunction,
-    horde: &'r mut Horde,
-    policy: Box<dyn Policy + 's>,
-    rng: &'r mut ChaCha8Rng,
+    parts: Parts<'s, 'r>,
     learning: Learning,
     at: Box<dyn Fn(u64) -> String + 's>,
     /// Each demon's runaway bound, where its question bounds its returns.
@@ -208,21 +214,15 @@ pub struct Engine<'s, 'r> {
 
 impl<'s, 'r> Engine<'s, 'r> {
     /// Observes `S_0` and computes `x_0`.
-    pub fn start(
-        scenario: &'s Scenario,
-        robot: &'r mut dyn ScenarioRobot,
-        features: &'r FeatureFunction,
-        horde: &'r mut Horde,
-        policy: Box<dyn Policy + 's>,
-        rng: &'r mut ChaCha8Rng,
-        start: Start<'s>,
-    ) -> Result<Self, RunError> {
-        let obs_t = robot
+    pub fn start(parts: Parts<'s, 'r>, start: Start<'s>) -> Result<Self, RunError> {
+        let (scenario, features) = (parts.scenario, parts.features);
+        let obs_t = parts
+            .robot
             .observe()
             .map_err(|source| RunError::Robot { tick: 0, source })?;
         let mut x_t = SparseVec::zeros(features.n());
         let inputs = if start.predicted_start {
-            prediction_inputs(scenario, |id| horde.prediction(id))
+            prediction_inputs(scenario, |id| parts.horde.prediction(id))
         } else {
             prediction_inputs(scenario, |_| 0.0)
         };
@@ -239,14 +239,8 @@ impl<'s, 'r> Engine<'s, 'r> {
             Vec::new()
         };
         Ok(Self {
-            scenario,
-            v_t: horde.predictions(),
+            v_t: parts.horde.predictions(),
             x_tp1: SparseVec::zeros(features.n()),
-            robot,
-            features,
-            horde,
-            policy,
-            rng,
             learning: start.learning,
             at: start.at,
             runaway,
@@ -258,6 +252,7 @@ impl<'s, 'r> Engine<'s, 'r> {
             t: 0,
             obs_t,
             x_t,
+            parts,
         })
     }
 
@@ -278,17 +273,17 @@ impl<'s, 'r> Engine<'s, 'r> {
 
     /// The robot, as it is now.
     pub fn robot(&self) -> &dyn ScenarioRobot {
-        &*self.robot
+        &*self.parts.robot
     }
 
     /// The Horde, as it is now.
     pub fn horde(&self) -> &Horde {
-        self.horde
+        self.parts.horde
     }
 
     /// The policy, once the engine is no longer needed.
     pub fn into_policy(self) -> Box<dyn Policy + 's> {
-        self.policy
+        self.parts.policy
     }
 
     fn horde_error(&self, tick: u64, source: HordeError) -> RunError {
@@ -301,19 +296,19 @@ impl<'s, 'r> Engine<'s, 'r> {
 
     /// The events scheduled for tick `t`.
     fn events(&mut self, t: u64) -> Result<(), RunError> {
-        let events = &self.scenario.events;
+        let events = &self.parts.scenario.events;
         while let Some(e) = events.get(self.next_event).filter(|e| e.tick == t) {
             self.next_event += 1;
             match &e.kind {
                 EventKind::NegateWeights => {
                     if self.learning == Learning::Online {
                         tracing::info!("tick {t}: negating every demon's weights");
-                        self.horde.negate_weights();
+                        self.parts.horde.negate_weights();
                     }
                 }
                 EventKind::World(w) => {
                     tracing::info!("tick {t}: {w:?}");
-                    self.robot
+                    self.parts.robot
                         .apply(w)
                         .map_err(|source| RunError::Robot { tick: t, source })?;
                 }
@@ -333,8 +328,8 @@ impl<'s, 'r> Engine<'s, 'r> {
                 obs: &self.obs_t,
                 x_t: &self.x_t,
                 predictions: &self.v_t,
-                horde: &mut *self.horde,
-                rng: &mut *self.rng,
+                horde: &mut *self.parts.horde,
+                rng: &mut *self.parts.rng,
             })
             .map_err(|e| self.horde_error(t, e))?;
         let chosen = Chosen {
@@ -344,8 +339,8 @@ impl<'s, 'r> Engine<'s, 'r> {
             mu_t: mu,
             x_t: &self.x_t,
             v_t: &self.v_t,
-            robot: &*self.robot,
-            horde: &*self.horde,
+            robot: &*self.parts.robot,
+            horde: &*self.parts.horde,
         };
         for o in observers.iter_mut() {
             o.chosen(&chosen)?;
@@ -354,15 +349,15 @@ impl<'s, 'r> Engine<'s, 'r> {
             .robot
             .step(&Command::Discrete(action))
             .map_err(|source| RunError::Robot { tick: t, source })?;
-        let inputs = prediction_inputs(self.scenario, |id| self.horde.prediction(id));
-        self.features
+        let inputs = prediction_inputs(self.parts.scenario, |id| self.parts.horde.prediction(id));
+        self.parts.features
             .encode(&obs_tp1.values, &inputs, &mut self.x_tp1)
             .map_err(|e| self.horde_error(t + 1, e))?;
         let learned = self.learn(action, mu, learn, &obs_tp1)?;
-        let mut v_tp1 = self.horde.predictions();
+        let mut v_tp1 = self.parts.horde.predictions();
         self.freeze_runaways(t + 1, &mut v_tp1);
         let transition = Transition {
-            scenario: self.scenario,
+            scenario: self.parts.scenario,
             t,
             obs_t: &self.obs_t,
             a_t: action,
@@ -373,10 +368,10 @@ impl<'s, 'r> Engine<'s, 'r> {
             v_t: &self.v_t,
             v_tp1: &v_tp1,
             learned,
-            robot: &*self.robot,
-            horde: &*self.horde,
+            robot: &*self.parts.robot,
+            horde: &*self.parts.horde,
         };
-        self.policy.observe(&transition);
+        self.parts.policy.observe(&transition);
         for o in observers.iter_mut() {
             o.transition(&transition)?;
         }
@@ -397,7 +392,7 @@ impl<'s, 'r> Engine<'s, 'r> {
     ) -> Result<bool, RunError> {
         let result = match (self.learning, learn) {
             (Learning::Frozen, _) => return Ok(false),
-            (Learning::Online, true) => self.horde.step(&Step {
+            (Learning::Online, true) => self.parts.horde.step(&Step {
                 x_t: &self.x_t,
                 x_tp1: &self.x_tp1,
                 obs_t: &self.obs_t.values,
@@ -405,7 +400,7 @@ impl<'s, 'r> Engine<'s, 'r> {
                 a_t,
                 mu_t,
             }),
-            (Learning::Online, false) => self.horde.restart_at(&self.x_tp1, &obs_tp1.values),
+            (Learning::Online, false) => self.parts.horde.restart_at(&self.x_tp1, &obs_tp1.values),
         };
         result.map_err(|e| self.horde_error(self.t + 1, e))?;
         Ok(learn)
@@ -419,9 +414,9 @@ impl<'s, 'r> Engine<'s, 'r> {
                 tracing::warn!(
                     "tick {tick}: demon `{}`'s prediction ran away to {v:.3e} (bound {bound:.3e}); \
                      it is frozen and reported as diverged",
-                    self.horde.name(id)
+                    self.parts.horde.name(id)
                 );
-                self.horde.freeze(
+                self.parts.horde.freeze(
                     id,
                     tick,
                     Fault::Runaway {

@@ -535,7 +535,7 @@ impl Recorder {
 
     /// Computes every measure, draws its plot into `out` and judges the checks on them.
     pub fn finish(
-        &self,
+        self,
         scenario: &Scenario,
         out: &Path,
     ) -> Result<(BTreeMap<String, serde_json::Value>, Vec<CheckResult>), RunError> {

@@ -25,6 +25,7 @@ mod robots;
 mod runner;
 mod schema;
 
+mod action_event;
 mod adaptive;
 pub mod monitors;
 
@@ -40,7 +41,9 @@ pub use config::{
     Scenario, ScheduledEvent, WorldEvent, parse, parse_reader, parse_str,
 };
 pub use control::{ControlSummary, EpisodeReport};
-pub use engine::{Chosen, Engine, Learning, Observer, RUNAWAY, Start, StoredStream, Transition};
+pub use engine::{
+    Chosen, Engine, Learning, Observer, Parts, RUNAWAY, Start, StoredStream, Transition,
+};
 pub use error::{RunError, ScenarioError};
 pub use excursions::{ExcursionScoring, ExcursionSpec};
 pub use measures::{Measure, MeasureCheck, MeasureKind, Measures};

@@ -3,8 +3,8 @@
 //! into `monitors.csv`, drawn as `rupee.png` and `ude.png`, summarised in `summary.json`
 //! (`"monitors"`), and judged by `[checks.monitor_event]`: a monitor that falls, jumps at an
 //! event and falls again (§8.4.2–8.4.3: RUPEE when every weight is negated; §9.2: the rotation
-//! demon's UDE when a load is put on the Create). `[checks.action_after_event]` compares how often
-//! the behaviour chose an action just after an event and just before it (§9.2, Fig. 9.6).
+//! demon's UDE when a load is put on the Create). `[checks.action_after_event]` is judged in
+//! [`super::action_event`].
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -17,6 +17,9 @@ use super::error::RunError;
 use super::log::format_number;
 use super::plot::{Curve, PALETTE, Panel, draw};
 use super::report::{CheckResult, median};
+
+pub use super::action_event::{ActionEvent, ActionEventCheck, WhileAbove, WhileAboveCheck};
+pub(crate) use super::action_event::action_event;
 use crate::horde::{DemonId, Horde};
 
 /// `[record] monitors_every`, resolved.
@@ -71,32 +74,6 @@ pub struct MonitorEventCheck {
     pub window: u64,
     pub falls_by_at_least: Option<f64>,
     pub jumps_by_at_least: Option<f64>,
-}
-
-/// `[checks.action_after_event]`, resolved.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ActionEventCheck {
-    pub action: usize,
-    pub action_name: String,
-    pub event: String,
-    pub event_tick: u64,
-    /// Ticks compared after the event, and before it.
-    pub window: u64,
-    pub window_before: u64,
-    pub ratio_at_least: Option<f64>,
-    /// The stretch after the event while a demon's UDE is high.
-    pub while_above: Option<WhileAboveCheck>,
-}
-
-/// `[checks.action_after_event]`'s `while_ude_of`, resolved.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WhileAboveCheck {
-    /// The demon (its index in the scenario) and its name.
-    pub demon: usize,
-    pub demon_name: String,
-    pub above: f64,
-    /// Ticks the run of the action must last.
-    pub run_at_least: u64,
 }
 
 /// The name of an event in scenario files.
@@ -163,44 +140,6 @@ pub struct MonitorSummary {
     /// `[checks.monitor_event]`'s measurements.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub event: Option<MonitorEvent>,
-}
-
-/// `summary.json`'s `"action_event"`: how often an action was chosen around an event.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ActionEvent {
-    pub action: String,
-    pub event: String,
-    pub event_tick: u64,
-    pub window: u64,
-    pub window_before: u64,
-    /// The fraction of the `window_before` ticks before the event, and of the `window` ticks
-    /// after it, that chose `action`.
-    pub fraction_before: f64,
-    pub fraction_after: f64,
-    /// `fraction_after / fraction_before` (with at least one tick counted before).
-    pub ratio: f64,
-    /// The longest runs of consecutive ticks choosing `action` in each window (thesis §9.2:
-    /// "an extended counter-clockwise rotation").
-    pub longest_run_before: usize,
-    pub longest_run_after: usize,
-    /// With `while_ude_of`: the stretch after the event while that demon's UDE is high.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub while_above: Option<WhileAbove>,
-}
-
-/// `summary.json`'s `"action_event"."while_above"`: the first tick at or after the event on
-/// which the demon's UDE reached `above` (`reached`, in ticks after the event; `null` if it never
-/// did), the unbroken run of the action around that tick (`run_ticks`: its length, 0 if the
-/// action was not being taken; `run_from`: its first tick, after the event), and the demon's UDE
-/// on the tick after the run ended (`ude_after_run`; `null` if the run lasted to the end).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct WhileAbove {
-    pub demon: String,
-    pub above: f64,
-    pub reached: Option<u64>,
-    pub run_from: Option<u64>,
-    pub run_ticks: u64,
-    pub ude_after_run: Option<f64>,
 }
 
 /// Picks one monitor's values of the shown demons out of a row.
@@ -421,194 +360,229 @@ impl MonitorRecorder {
     }
 
     fn plot(&self, scenario: &Scenario, actions: &[usize], out: &Path) -> Result<(), RunError> {
-        let period = scenario.control_period;
-        let seconds = |tick: u64| tick as f64 * period;
-        let events: Vec<(f64, &str)> = scenario
-            .events
-            .iter()
-            .map(|e| (seconds(e.tick), event_name(&e.kind)))
-            .collect();
-        let markers = |top: f64| -> Vec<Curve> {
-            events
-                .iter()
-                .map(|&(s, name)| Curve {
-                    points: vec![(s, 0.0), (s, top)],
-                    color: RGBColor(150, 150, 150),
-                    width: 1,
-                    label: name.to_owned(),
-                })
-                .collect()
+        let p = Plotting {
+            rows: &self.rows,
+            scenario,
         };
-        let top_of = |curves: &[Curve]| {
-            curves
-                .iter()
-                .flat_map(|c| c.points.iter().map(|p| p.1))
-                .filter(|v| v.is_finite())
-                .fold(0.0_f64, f64::max)
-                .max(1e-9)
-                * 1.05
-        };
-        let aggregate = |pick: fn(&MonitorLevels) -> (Option<f64>, Option<f64>)| {
-            let mut median = Vec::new();
-            let mut mean = Vec::new();
-            for r in &self.rows {
-                let (m, a) = pick(&r.levels);
-                if let Some(m) = m {
-                    median.push((seconds(r.tick), m));
-                }
-                if let Some(a) = a {
-                    mean.push((seconds(r.tick), a));
-                }
-            }
-            vec![
-                Curve {
-                    points: mean,
-                    color: PALETTE[1],
-                    width: 2,
-                    label: "mean over demons".into(),
-                },
-                Curve {
-                    points: median,
-                    color: RGBColor(0, 0, 0),
-                    width: 3,
-                    label: "median over demons".into(),
-                },
-            ]
-        };
-        let per_demon = |shown: &[usize], pick: fn(&Row) -> &[f64], label: bool| -> Vec<Curve> {
-            shown
-                .iter()
-                .enumerate()
-                .map(|(i, &k)| Curve {
-                    points: self
-                        .rows
-                        .iter()
-                        .filter_map(|r| {
-                            let v = pick(r)[i];
-                            v.is_finite().then(|| (seconds(r.tick), v))
-                        })
-                        .collect(),
-                    color: PALETTE[i % PALETTE.len()],
-                    width: 1,
-                    label: if label {
-                        scenario.demons[k].name.clone()
-                    } else {
-                        String::new()
-                    },
-                })
-                .collect()
-        };
-        let x_range = Some((0.0, seconds(scenario.ticks)));
         if !self.rupee_ids.is_empty() {
-            let mut top = aggregate(|l| (l.rupee_median, l.rupee_mean));
-            let top_max = top_of(&top);
-            top.extend(markers(top_max));
-            let mut bottom = per_demon(&self.shown_rupee, |r| &r.rupee, false);
-            let bottom_max = top_of(&bottom);
-            bottom.extend(markers(bottom_max));
-            draw(
-                &[
-                    Panel {
-                        title: format!(
-                            "{}: estimated RMSPBE (RUPEE) over {} demons",
-                            scenario.name,
-                            self.rupee_ids.len()
-                        ),
-                        x_label: "time (s)",
-                        y_label: "RUPEE",
-                        curves: top,
-                        y_range: (0.0, top_max),
-                        x_from_zero: true,
-                        x_range,
-                    },
-                    Panel {
-                        title: format!("RUPEE of {} of the demons", self.shown_rupee.len()),
-                        x_label: "time (s)",
-                        y_label: "RUPEE",
-                        curves: bottom,
-                        y_range: (0.0, bottom_max),
-                        x_from_zero: true,
-                        x_range,
-                    },
-                ],
-                &out.join("rupee.png"),
-            )?;
+            self.rupee_plot(&p, out)?;
         }
         if !self.ude_ids.is_empty() {
-            let few = self.shown_ude.len() <= PALETTE.len();
-            let mut curves = per_demon(&self.shown_ude, |r| &r.ude, few);
-            if !few {
-                curves.extend(aggregate(|l| (l.ude_median, l.ude_mean)));
-            }
-            if let super::behaviour::BehaviourSpec::UdeAdaptive(a) = &scenario.behaviour {
-                curves.push(Curve {
-                    points: vec![(0.0, a.threshold), (seconds(scenario.ticks), a.threshold)],
-                    color: RGBColor(120, 120, 120),
-                    width: 1,
-                    label: format!("threshold {}", a.threshold),
-                });
-            }
-            // UDE starts huge (|δ| / ε before the variance is known): the axis is scaled to
-            // what follows the first tenth of the run.
-            let warm = 0.1 * seconds(scenario.ticks);
-            let top = curves
-                .iter()
-                .flat_map(|c| c.points.iter().filter(|p| p.0 >= warm).map(|p| p.1))
-                .filter(|v| v.is_finite())
-                .fold(0.0_f64, f64::max)
-                .max(1e-9)
-                * 1.1;
-            curves.extend(markers(top));
-            let mut panels = vec![Panel {
-                title: format!(
-                    "{}: each demon's UDE (after a tenth of the run)",
-                    scenario.name
-                ),
-                x_label: "time (s)",
-                y_label: "UDE",
-                curves,
-                y_range: (0.0, top),
-                x_from_zero: true,
-                x_range,
-            }];
-            if let Some(c) = &scenario.checks.action_after_event {
-                // The fraction of each recorded interval's ticks that chose the action.
-                let every = self.every as usize;
-                let points: Vec<(f64, f64)> = actions
-                    .chunks(every)
-                    .enumerate()
-                    .map(|(i, chunk)| {
-                        let n = chunk.iter().filter(|&&a| a == c.action).count();
-                        (
-                            seconds(((i + 1) * every) as u64),
-                            n as f64 / chunk.len() as f64,
-                        )
-                    })
-                    .collect();
-                let mut curves = vec![Curve {
-                    points,
-                    color: PALETTE[0],
-                    width: 2,
-                    label: c.action_name.clone(),
-                }];
-                curves.extend(markers(1.0));
-                panels.push(Panel {
-                    title: format!(
-                        "the fraction of each {}-tick interval that chose {}",
-                        self.every, c.action_name
-                    ),
-                    x_label: "time (s)",
-                    y_label: "fraction",
-                    curves,
-                    y_range: (0.0, 1.05),
-                    x_from_zero: true,
-                    x_range,
-                });
-            }
-            draw(&panels, &out.join("ude.png"))?;
+            self.ude_plot(&p, actions, out)?;
         }
         Ok(())
     }
+
+    /// `rupee.png`: the median and mean RUPEE over the demons, and that of the shown demons.
+    fn rupee_plot(&self, p: &Plotting<'_>, out: &Path) -> Result<(), RunError> {
+        let scenario = p.scenario;
+        let x_range = Some((0.0, p.seconds(scenario.ticks)));
+        let mut top = p.aggregate(|l| (l.rupee_median, l.rupee_mean));
+        let top_max = top_of(&top);
+        top.extend(p.markers(top_max));
+        let mut bottom = p.per_demon(&self.shown_rupee, |r| &r.rupee, false);
+        let bottom_max = top_of(&bottom);
+        bottom.extend(p.markers(bottom_max));
+        draw(
+            &[
+                Panel {
+                    title: format!(
+                        "{}: estimated RMSPBE (RUPEE) over {} demons",
+                        scenario.name,
+                        self.rupee_ids.len()
+                    ),
+                    x_label: "time (s)",
+                    y_label: "RUPEE",
+                    curves: top,
+                    y_range: (0.0, top_max),
+                    x_from_zero: true,
+                    x_range,
+                },
+                Panel {
+                    title: format!("RUPEE of {} of the demons", self.shown_rupee.len()),
+                    x_label: "time (s)",
+                    y_label: "RUPEE",
+                    curves: bottom,
+                    y_range: (0.0, bottom_max),
+                    x_from_zero: true,
+                    x_range,
+                },
+            ],
+            &out.join("rupee.png"),
+        )
+    }
+
+    /// `ude.png`: each shown demon's UDE (or their median and mean), the adaptive behaviour's
+    /// threshold, and with `[checks.action_after_event]` how often its action was chosen.
+    fn ude_plot(&self, p: &Plotting<'_>, actions: &[usize], out: &Path) -> Result<(), RunError> {
+        let scenario = p.scenario;
+        let x_range = Some((0.0, p.seconds(scenario.ticks)));
+        let few = self.shown_ude.len() <= PALETTE.len();
+        let mut curves = p.per_demon(&self.shown_ude, |r| &r.ude, few);
+        if !few {
+            curves.extend(p.aggregate(|l| (l.ude_median, l.ude_mean)));
+        }
+        if let super::behaviour::BehaviourSpec::UdeAdaptive(a) = &scenario.behaviour {
+            curves.push(Curve {
+                points: vec![(0.0, a.threshold), (p.seconds(scenario.ticks), a.threshold)],
+                color: RGBColor(120, 120, 120),
+                width: 1,
+                label: format!("threshold {}", a.threshold),
+            });
+        }
+        // UDE starts huge (|δ| / ε before the variance is known): the axis is scaled to
+        // what follows the first tenth of the run.
+        let warm = 0.1 * p.seconds(scenario.ticks);
+        let top = curves
+            .iter()
+            .flat_map(|c| c.points.iter().filter(|p| p.0 >= warm).map(|p| p.1))
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, f64::max)
+            .max(1e-9)
+            * 1.1;
+        curves.extend(p.markers(top));
+        let mut panels = vec![Panel {
+            title: format!(
+                "{}: each demon's UDE (after a tenth of the run)",
+                scenario.name
+            ),
+            x_label: "time (s)",
+            y_label: "UDE",
+            curves,
+            y_range: (0.0, top),
+            x_from_zero: true,
+            x_range,
+        }];
+        if let Some(c) = &scenario.checks.action_after_event {
+            // The fraction of each recorded interval's ticks that chose the action.
+            let every = self.every as usize;
+            let points: Vec<(f64, f64)> = actions
+                .chunks(every)
+                .enumerate()
+                .map(|(i, chunk)| {
+                    let n = chunk.iter().filter(|&&a| a == c.action).count();
+                    (
+                        p.seconds(((i + 1) * every) as u64),
+                        n as f64 / chunk.len() as f64,
+                    )
+                })
+                .collect();
+            let mut curves = vec![Curve {
+                points,
+                color: PALETTE[0],
+                width: 2,
+                label: c.action_name.clone(),
+            }];
+            curves.extend(p.markers(1.0));
+            panels.push(Panel {
+                title: format!(
+                    "the fraction of each {}-tick interval that chose {}",
+                    self.every, c.action_name
+                ),
+                x_label: "time (s)",
+                y_label: "fraction",
+                curves,
+                y_range: (0.0, 1.05),
+                x_from_zero: true,
+                x_range,
+            });
+        }
+        draw(&panels, &out.join("ude.png"))
+    }
+}
+
+/// The recorded rows of a run, turned into curves.
+struct Plotting<'a> {
+    rows: &'a [Row],
+    scenario: &'a Scenario,
+}
+
+impl Plotting<'_> {
+    fn seconds(&self, tick: u64) -> f64 {
+        tick as f64 * self.scenario.control_period
+    }
+
+    /// A vertical line at each event, up to `top`.
+    fn markers(&self, top: f64) -> Vec<Curve> {
+        self.scenario
+            .events
+            .iter()
+            .map(|e| {
+                let s = self.seconds(e.tick);
+                Curve {
+                    points: vec![(s, 0.0), (s, top)],
+                    color: RGBColor(150, 150, 150),
+                    width: 1,
+                    label: event_name(&e.kind).to_owned(),
+                }
+            })
+            .collect()
+    }
+
+    /// The median and mean over the demons that `pick` reads from each row.
+    fn aggregate(&self, pick: fn(&MonitorLevels) -> (Option<f64>, Option<f64>)) -> Vec<Curve> {
+        let mut median = Vec::new();
+        let mut mean = Vec::new();
+        for r in self.rows {
+            let (m, a) = pick(&r.levels);
+            if let Some(m) = m {
+                median.push((self.seconds(r.tick), m));
+            }
+            if let Some(a) = a {
+                mean.push((self.seconds(r.tick), a));
+            }
+        }
+        vec![
+            Curve {
+                points: mean,
+                color: PALETTE[1],
+                width: 2,
+                label: "mean over demons".into(),
+            },
+            Curve {
+                points: median,
+                color: RGBColor(0, 0, 0),
+                width: 3,
+                label: "median over demons".into(),
+            },
+        ]
+    }
+
+    /// One curve per shown demon, of the values `pick` reads from each row.
+    fn per_demon(&self, shown: &[usize], pick: RowValues, label: bool) -> Vec<Curve> {
+        shown
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| Curve {
+                points: self
+                    .rows
+                    .iter()
+                    .filter_map(|r| {
+                        let v = pick(r)[i];
+                        v.is_finite().then(|| (self.seconds(r.tick), v))
+                    })
+                    .collect(),
+                color: PALETTE[i % PALETTE.len()],
+                width: 1,
+                label: if label {
+                    self.scenario.demons[k].name.clone()
+                } else {
+                    String::new()
+                },
+            })
+            .collect()
+    }
+}
+
+/// A little above the highest finite value of `curves`.
+fn top_of(curves: &[Curve]) -> f64 {
+    curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.1))
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, f64::max)
+        .max(1e-9)
+        * 1.05
 }
 
 fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
@@ -687,104 +661,6 @@ fn judge_event(c: &MonitorEventCheck, m: &MonitorEvent, out: &mut Vec<CheckResul
     }
 }
 
-/// Measures and judges `[checks.action_after_event]` on the actions of the run and, with
-/// `while_ude_of`, that demon's UDE on each tick (as the behaviour saw it when it chose).
-pub(crate) fn action_event(
-    c: &ActionEventCheck,
-    actions: &[usize],
-    ude: &[f64],
-) -> (ActionEvent, Vec<CheckResult>) {
-    let e = c.event_tick as usize;
-    let w = c.window as usize;
-    let slice = |range: std::ops::Range<usize>| {
-        &actions[range.start.min(actions.len())..range.end.min(actions.len())]
-    };
-    let count = |s: &[usize]| (s.iter().filter(|&&a| a == c.action).count(), s.len());
-    let longest = |s: &[usize]| {
-        s.split(|&a| a != c.action)
-            .map(<[usize]>::len)
-            .max()
-            .unwrap_or(0)
-    };
-    let before = slice(e.saturating_sub(c.window_before as usize)..e);
-    let after = slice(e..e + w);
-    let (n_before, len_before) = count(before);
-    let (n_after, len_after) = count(after);
-    let f = |n: usize, len: usize| if len == 0 { 0.0 } else { n as f64 / len as f64 };
-    let fraction_before = f(n_before, len_before);
-    let fraction_after = f(n_after, len_after);
-    // With no tick of the action before, count one: the ratio stays finite and conservative.
-    let ratio = fraction_after / f(n_before.max(1), len_before.max(1));
-    let while_above = c.while_above.as_ref().map(|w| {
-        let n = ude.len().min(actions.len());
-        let reached = (e..n).find(|&t| ude[t].is_finite() && ude[t] >= w.above);
-        let (run_from, run_ticks, ude_after_run) = match reached {
-            Some(t) if actions[t] == c.action => {
-                let start = (0..t)
-                    .rev()
-                    .find(|&s| actions[s] != c.action)
-                    .map_or(0, |s| s + 1);
-                let end = (t..n).find(|&s| actions[s] != c.action).unwrap_or(n);
-                (
-                    Some(start.saturating_sub(e) as u64),
-                    (end - start) as u64,
-                    ude.get(end).copied().filter(|_| end < n),
-                )
-            }
-            _ => (None, 0, None),
-        };
-        WhileAbove {
-            demon: w.demon_name.clone(),
-            above: w.above,
-            reached: reached.map(|t| (t - e) as u64),
-            run_from,
-            run_ticks,
-            ude_after_run,
-        }
-    });
-    let mut checks = Vec::new();
-    if let Some(k) = c.ratio_at_least {
-        checks.push(CheckResult {
-            check: format!(
-                "action_after_event: {} chosen ≥ {k} × as often in the {} ticks after {} as in \
-                 the {} before",
-                c.action_name, c.window, c.event, c.window_before
-            ),
-            limit: k,
-            value: Some(ratio),
-            passed: ratio >= k,
-        });
-    }
-    if let (Some(w), Some(m)) = (&c.while_above, &while_above) {
-        let subsided = m.ude_after_run.is_some_and(|u| u < w.above);
-        checks.push(CheckResult {
-            check: format!(
-                "action_after_event: when {}'s UDE first reaches {} after {}, {} is being chosen \
-                 and goes on for ≥ {} ticks in all, until the UDE is below {} again",
-                w.demon_name, w.above, c.event, c.action_name, w.run_at_least, w.above
-            ),
-            limit: w.run_at_least as f64,
-            // The run's length, or none when the UDE never reached the level.
-            value: m.reached.map(|_| m.run_ticks as f64),
-            passed: m.reached.is_some() && m.run_ticks >= w.run_at_least && subsided,
-        });
-    }
-    let measured = ActionEvent {
-        action: c.action_name.clone(),
-        event: c.event.clone(),
-        event_tick: c.event_tick,
-        window: c.window,
-        window_before: c.window_before,
-        fraction_before,
-        fraction_after,
-        ratio,
-        longest_run_before: longest(before),
-        longest_run_after: longest(after),
-        while_above,
-    };
-    (measured, checks)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -833,68 +709,5 @@ mod tests {
         assert!(out.iter().all(|c| !c.passed), "{out:?}");
     }
 
-    #[test]
-    fn action_fractions_compare_the_windows() {
-        let c = ActionEventCheck {
-            action: 2,
-            action_name: "rotate_left".into(),
-            event: "add_load".into(),
-            event_tick: 10,
-            window: 5,
-            window_before: 5,
-            ratio_at_least: Some(2.0),
-            while_above: None,
-        };
-        let actions = [0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 2, 2, 2, 0, 0];
-        let (m, result) = action_event(&c, &actions, &[]);
-        assert_eq!(m.fraction_before, 0.2);
-        assert_eq!(m.fraction_after, 0.8);
-        assert_eq!(m.ratio, 4.0);
-        assert_eq!((m.longest_run_before, m.longest_run_after), (1, 4));
-        assert_eq!(result.len(), 1);
-        assert!(result[0].passed);
-    }
 
-    #[test]
-    fn the_action_is_judged_while_the_ude_is_high_after_the_event() {
-        let c = ActionEventCheck {
-            action: 2,
-            action_name: "rotate_left".into(),
-            event: "add_load".into(),
-            event_tick: 4,
-            window: 4,
-            window_before: 4,
-            ratio_at_least: None,
-            while_above: Some(WhileAboveCheck {
-                demon: 1,
-                demon_name: "rotate".into(),
-                above: 0.2,
-                run_at_least: 4,
-            }),
-        };
-        // High before the event (ignored); after it the rotation starts at tick 6, the UDE
-        // reaches 0.2 on tick 7 and has fallen below it when the rotation ends after tick 10.
-        let ude = [
-            0.5, 0.5, 0.0, 0.0, 0.0, 0.1, 0.1, 0.3, 0.4, 0.3, 0.25, 0.1, 0.0, 0.0,
-        ];
-        let actions = [2, 2, 0, 0, 0, 0, 2, 2, 2, 2, 2, 0, 0, 0];
-        let (m, result) = action_event(&c, &actions, &ude);
-        let w = m.while_above.unwrap();
-        assert_eq!(
-            (w.reached, w.run_from, w.run_ticks, w.ude_after_run),
-            (Some(3), Some(2), 5, Some(0.1))
-        );
-        assert_eq!(result.len(), 1);
-        assert!(result[0].passed, "{result:?}");
-        // A rotation that stops while the UDE is still high fails, and so does one too short,
-        // or a UDE that never reaches the level.
-        let stops = [2, 2, 0, 0, 0, 0, 2, 2, 2, 2, 0, 0, 0, 0];
-        assert!(!action_event(&c, &stops, &ude).1[0].passed);
-        let short = [2, 2, 0, 0, 0, 0, 0, 2, 2, 0, 0, 0, 0, 0];
-        assert!(!action_event(&c, &short, &ude).1[0].passed);
-        let low = [0.0; 14];
-        let (m, result) = action_event(&c, &actions, &low);
-        assert_eq!(m.while_above.unwrap().reached, None);
-        assert!(!result[0].passed);
-    }
 }

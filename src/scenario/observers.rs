@@ -72,7 +72,10 @@ impl<'s> RunObservers<'s> {
             others.push(Box::new(BestStaticRows::new(scenario, n_features, k)));
         }
         if let Some(recorder) = MeasureRecorder::new(scenario) {
-            others.push(Box::new(Measuring { recorder, scenario }));
+            others.push(Box::new(Measuring {
+                recorder: Some(recorder),
+                scenario,
+            }));
         }
         if scenario.checks.action_after_event.is_some() {
             others.push(Box::new(KeptActions::new(scenario)));
@@ -350,8 +353,17 @@ impl Finish for BestStaticRows {
 
 /// The `[[measures]]`.
 pub struct Measuring<'s> {
-    recorder: MeasureRecorder,
+    /// Until the run ends.
+    recorder: Option<MeasureRecorder>,
     scenario: &'s Scenario,
+}
+
+impl Measuring<'_> {
+    fn recorder(&mut self) -> &mut MeasureRecorder {
+        self.recorder
+            .as_mut()
+            .expect("the measures are recorded until the run ends")
+    }
 }
 
 impl Observer for Measuring<'_> {
@@ -360,26 +372,24 @@ impl Observer for Measuring<'_> {
             .robot
             .sim_view()
             .map(|v| super::measures::wall_ahead(v.pose, v.world.pen().size()));
-        self.recorder
-            .observe(self.scenario, &tick.obs_t.values, tick.a_t, wall);
+        let scenario = self.scenario;
+        self.recorder()
+            .observe(scenario, &tick.obs_t.values, tick.a_t, wall);
         Ok(())
     }
     fn transition(&mut self, tr: &Transition<'_>) -> Result<(), RunError> {
-        self.recorder.learned(
-            self.scenario,
-            &tr.obs_tp1.values,
-            tr.x_tp1,
-            tr.v_t,
-            tr.v_tp1,
-        );
+        let scenario = self.scenario;
+        self.recorder()
+            .learned(scenario, &tr.obs_tp1.values, tr.x_tp1, tr.v_t, tr.v_tp1);
         Ok(())
     }
 }
 
 impl Finish for Measuring<'_> {
     fn finish(&mut self, end: &RunEnd<'_>, report: &mut RunReport) -> Result<(), RunError> {
-        (report.experiments, report.measure_checks) =
-            self.recorder.finish(end.scenario, end.out)?;
+        if let Some(recorder) = self.recorder.take() {
+            (report.experiments, report.measure_checks) = recorder.finish(end.scenario, end.out)?;
+        }
         Ok(())
     }
 }

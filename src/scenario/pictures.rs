@@ -17,7 +17,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::config::{Overrides, Scenario};
-use super::engine::{Engine, Observer, Start, Transition};
+use super::engine::{Engine, Observer, Parts, Start, Transition};
 use super::error::RunError;
 use super::log::{LogData, ReadOptions};
 use super::policies::{self, Policy, Recorded};
@@ -347,15 +347,15 @@ fn resimulate(
         None => policies::build(scenario),
     };
     let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-    let mut engine = Engine::start(
+    let parts = Parts {
         scenario,
-        robot.as_mut(),
-        &features,
-        &mut horde,
+        robot: robot.as_mut(),
+        features: &features,
+        horde: &mut horde,
         policy,
-        &mut rng,
-        Start::frozen(true, |_| String::new()),
-    )?;
+        rng: &mut rng,
+    };
+    let mut engine = Engine::start(parts, Start::frozen(true, |_| String::new()))?;
     shots.draw(0, engine.robot(), engine.observation())?;
     for _ in 0..last {
         engine.tick(&mut [&mut *shots])?;

@@ -12,7 +12,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::config::{RobotFile, Scenario};
-use super::engine::{Engine, Start, StoredStream};
+use super::engine::{Engine, Parts, Start, StoredStream};
 use super::error::RunError;
 use super::observers::{RunEnd, RunObservers};
 use super::policies::{self, Recorded};
@@ -173,15 +173,15 @@ pub fn run_with_robot(
     let mut report = RunReport::default();
     let started;
     let (mut policy, overruns) = {
-        let mut engine = Engine::start(
+        let parts = Parts {
             scenario,
             robot,
-            &features,
-            &mut horde,
+            features: &features,
+            horde: &mut horde,
             policy,
-            &mut rng,
-            Start::run(scenario),
-        )?;
+            rng: &mut rng,
+        };
+        let mut engine = Engine::start(parts, Start::run(scenario))?;
         let mut observers = RunObservers::new(scenario, features.n(), out)?;
         started = Instant::now();
         let overruns = run_loop(scenario, &mut engine, &mut observers, options, progress)?;
@@ -362,15 +362,15 @@ fn train_again(
         stream.rewind();
         let transitions = stream.transitions();
         let policy = Box::new(Recorded::new(actions.clone(), Some(mu.clone())));
-        let mut engine = Engine::start(
+        let parts = Parts {
             scenario,
-            &mut stream,
+            robot: &mut stream,
             features,
             horde,
             policy,
-            &mut rng,
-            Start::pass(at),
-        )?;
+            rng: &mut rng,
+        };
+        let mut engine = Engine::start(parts, Start::pass(at))?;
         for _ in 0..transitions {
             engine.tick(&mut [])?;
         }

@@ -20,7 +20,11 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 pub use constant::Constant;
-pub use excursions::ExcursionPolicy;
+pub use excursions::{
+    DEFAULT_EXTERNAL, DEFAULT_PROBABILITY, DEFAULT_RECOVERY_SECONDS, DEFAULT_TEST_TICKS,
+    ExcursionPolicy,
+};
+pub(crate) use excursions::{RawExcursions, excursion_spec};
 pub use greedy::Greedy;
 pub use random::RandomWithPersistence;
 pub use recorded::Recorded;
