@@ -169,7 +169,6 @@ pub(crate) fn action_event(
     (measured, checks)
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -308,7 +308,8 @@ impl<'s, 'r> Engine<'s, 'r> {
                 }
                 EventKind::World(w) => {
                     tracing::info!("tick {t}: {w:?}");
-                    self.parts.robot
+                    self.parts
+                        .robot
                         .apply(w)
                         .map_err(|source| RunError::Robot { tick: t, source })?;
                 }
@@ -322,6 +323,7 @@ impl<'s, 'r> Engine<'s, 'r> {
         let t = self.t;
         self.events(t)?;
         let Choice { action, mu, learn } = self
+            .parts
             .policy
             .choose(&mut PolicyContext {
                 tick: t,
@@ -346,11 +348,13 @@ impl<'s, 'r> Engine<'s, 'r> {
             o.chosen(&chosen)?;
         }
         let obs_tp1 = self
+            .parts
             .robot
             .step(&Command::Discrete(action))
             .map_err(|source| RunError::Robot { tick: t, source })?;
         let inputs = prediction_inputs(self.parts.scenario, |id| self.parts.horde.prediction(id));
-        self.parts.features
+        self.parts
+            .features
             .encode(&obs_tp1.values, &inputs, &mut self.x_tp1)
             .map_err(|e| self.horde_error(t + 1, e))?;
         let learned = self.learn(action, mu, learn, &obs_tp1)?;

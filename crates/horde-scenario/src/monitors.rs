@@ -18,8 +18,8 @@ use super::log::format_number;
 use super::plot::{Curve, PALETTE, Panel, draw};
 use super::report::{CheckResult, median};
 
-pub use super::action_event::{ActionEvent, ActionEventCheck, WhileAbove, WhileAboveCheck};
 pub(crate) use super::action_event::action_event;
+pub use super::action_event::{ActionEvent, ActionEventCheck, WhileAbove, WhileAboveCheck};
 use horde_core::{DemonId, Horde};
 
 /// `[record] monitors_every`, resolved.
@@ -708,6 +708,4 @@ mod tests {
         judge_event(&check(10), &m, &mut out);
         assert!(out.iter().all(|c| !c.passed), "{out:?}");
     }
-
-
 }

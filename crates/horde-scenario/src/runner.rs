@@ -381,8 +381,8 @@ fn train_again(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use horde_robot::{ActionSet, ChannelSpec, Legend, Observation, ScriptedRobot};
     use crate::{Overrides, parse_str};
+    use horde_robot::{ActionSet, ChannelSpec, Legend, Observation, ScriptedRobot};
 
     /// A replay scenario over a small log, whose behaviour is then swapped for a random one, to
     /// drive a scripted robot.

@@ -154,8 +154,8 @@ mod tests {
 
     #[test]
     fn the_recovery_drives_the_critterbot_off_a_wall_within_two_seconds() {
-        use horde_robot::{Command, Robot};
         use crate::{Pose2, SimConfig, SimCritterbot};
+        use horde_robot::{Command, Robot};
         // 25 cm from the east wall, facing it.
         let mut bot =
             SimCritterbot::in_rlai_pen(SimConfig::ideal(1).starting_at(Pose2::new(1.75, 1.0, 0.0)))

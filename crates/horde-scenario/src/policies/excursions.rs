@@ -12,12 +12,12 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::{Choice, Policy, PolicyContext, RandomWithPersistence};
-use horde_core::{Horde, HordeError};
 use crate::config::Scenario;
 use crate::engine::Transition;
 use crate::error::{RunError, ScenarioError, SourceText};
 use crate::excursions::{ExcursionScoring, ExcursionSpec};
 use crate::report::RunReport;
+use horde_core::{Horde, HordeError};
 use horde_robot::{ActionSet, Legend};
 use horde_sim::{RecoverToCentre, RecoveryParams};
 

@@ -2,8 +2,8 @@
 //! behaviour, and the passes over a run's stored stream).
 
 use super::{Choice, Policy, PolicyContext};
-use horde_core::HordeError;
 use crate::config::Scenario;
+use horde_core::HordeError;
 
 /// Row `t`'s action and μ (1 where none was recorded).
 #[derive(Clone, Debug, PartialEq)]

@@ -3,8 +3,8 @@
 //! for the rule and its state machine).
 
 use super::{Choice, Policy, PolicyContext};
-use horde_core::{DemonId, HordeError};
 use crate::adaptive::{AdaptiveState, UdeAdaptive};
+use horde_core::{DemonId, HordeError};
 
 /// The adaptive behaviour while it runs: it reads its demons' UDE from the Horde each tick.
 #[derive(Clone, Debug)]

@@ -7,9 +7,9 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::{Choice, Policy, PolicyContext, epsilon_greedy};
+use crate::behaviour::WallFollower;
 use horde_core::HordeError;
 use horde_robot::Observation;
-use crate::behaviour::WallFollower;
 
 /// The wall follower over `n_actions` actions.
 #[derive(Clone, Debug, PartialEq)]
