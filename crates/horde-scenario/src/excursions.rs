@@ -136,6 +136,19 @@ impl ExcursionScoring {
         }
     }
 
+    /// Whether demon `k`'s cumulant is one of the external sensors (thesis §8.4.1).
+    fn is_external(&self, scenario: &Scenario, k: usize) -> bool {
+        match &scenario.demons[k].question.cumulant {
+            Cumulant::Channel(c) => scenario.legend.get(*c).is_some_and(|spec| {
+                self.spec
+                    .external
+                    .iter()
+                    .any(|p| spec.name.starts_with(p.as_str()))
+            }),
+            _ => false,
+        }
+    }
+
     /// A test of constant action `action` starts at tick `tick`: it records the predictions
     /// `V_t` of the demons it tests.
     pub fn start(&mut self, tick: u64, action: usize, predictions: &[f64]) {
@@ -192,15 +205,7 @@ impl ExcursionScoring {
         horde: &Horde,
         out: &Path,
     ) -> Result<serde_json::Value, RunError> {
-        let external = |k: usize| match &scenario.demons[k].question.cumulant {
-            Cumulant::Channel(c) => scenario.legend.get(*c).is_some_and(|spec| {
-                self.spec
-                    .external
-                    .iter()
-                    .any(|p| spec.name.starts_with(p.as_str()))
-            }),
-            _ => false,
-        };
+        let external = |k: usize| self.is_external(scenario, k);
         let reports: Vec<DemonExcursions> = self
             .tested
             .iter()
@@ -296,15 +301,7 @@ impl ExcursionScoring {
         let external: Vec<bool> = self
             .tested
             .iter()
-            .map(|t| match &scenario.demons[t.demon].question.cumulant {
-                Cumulant::Channel(c) => scenario.legend.get(*c).is_some_and(|spec| {
-                    self.spec
-                        .external
-                        .iter()
-                        .any(|p| spec.name.starts_with(p.as_str()))
-                }),
-                _ => false,
-            })
+            .map(|t| self.is_external(scenario, t.demon))
             .collect();
         let variances: Vec<Option<f64>> =
             self.tested.iter().map(|t| variance(&t.samples)).collect();
