@@ -5,7 +5,9 @@
 //! Each policy is a small state machine over what its [`PolicyContext`] shows it (the
 //! observation, the features, the predictions, the Horde) and a seeded random stream, so a seed
 //! reproduces its choices exactly. Each `kind` of `[behaviour]` is one file here implementing
-//! [`Policy`], and one line of [`build`].
+//! [`Policy`], built from its validated [`BehaviourSpec`] by one line of [`build`], the
+//! registry of kinds. (The keys of `[behaviour]` are still validated by the scenario parser,
+//! except `[behaviour.excursions]`, which [`excursions`] validates.)
 
 mod constant;
 mod excursions;
