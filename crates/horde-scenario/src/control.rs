@@ -23,15 +23,16 @@ use plotters::style::RGBColor;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::behaviour::{Behaviour, BehaviourSpec};
+use super::behaviour::BehaviourSpec;
 use super::config::{ControlTest, Scenario};
+use super::engine::{Engine, Observer, Parts, Start, Transition, cumulant_and_gamma};
 use super::error::RunError;
 use super::plot::{Curve, PALETTE, Panel, draw};
+use super::policies::{self, Greedy, Policy};
 use super::robots::ScenarioRobot;
-use super::runner::{cumulant_and_gamma, prediction_inputs, write_file};
+use super::runner::write_file;
+use horde_core::Horde;
 use horde_core::features::FeatureFunction;
-use horde_core::{DemonId, Horde, SparseVec};
-use horde_robot::{Command, Observation};
 use horde_sim::Pose2;
 
 /// One test episode, as `control.json` lists it.
@@ -91,18 +92,7 @@ pub fn run_control_test(
     out: &Path,
 ) -> Result<ControlSummary, RunError> {
     let robot_error = |source| RunError::Robot { tick: 0, source };
-    let goal = robot.landmark(&test.goal).ok_or_else(|| {
-        RunError::Other(format!(
-            "the robot's world has no landmark `{}` for the control test's goal",
-            test.goal
-        ))
-    })?;
-    let start = match test.start {
-        Some(s) => s,
-        None => robot.landmark("centre").ok_or_else(|| {
-            RunError::Other("the robot's world has no centre for the control test".into())
-        })?,
-    };
+    let (goal, start) = goal_and_start(robot, test)?;
     let away = (start[1] - goal[1]).atan2(start[0] - goal[0]);
     let heading = |i: usize| {
         let spread = test.heading_spread_deg.to_radians();
@@ -112,7 +102,6 @@ pub fn run_control_test(
             away + spread * (i as f64 / (test.episodes - 1) as f64 - 0.5)
         }
     };
-    let demon = DemonId(test.demon);
     let compare = test.compare_behaviour
         && !matches!(
             scenario.behaviour,
@@ -124,94 +113,52 @@ pub fn run_control_test(
         &["greedy"]
     };
     let csv_path = out.join("episodes.csv");
-    let mut csv = std::io::BufWriter::new(std::fs::File::create(&csv_path).map_err(|source| {
-        RunError::Write {
-            path: csv_path.clone(),
-            source,
-        }
-    })?);
+    let mut csv = episodes_csv(&csv_path)?;
     let write_error = |source| RunError::Write {
         path: csv_path.clone(),
         source,
     };
-    writeln!(
-        csv,
-        "policy,episode,tick,time,x,y,heading,distance,cumulant,action"
-    )
-    .map_err(write_error)?;
 
     let mut runs = Vec::new();
     let mut trajectories: Vec<(String, Vec<Sample>)> = Vec::new();
-    let mut x = SparseVec::zeros(features.n());
     for &policy in policies {
         for i in 0..test.episodes {
             let theta = heading(i);
-            robot
-                .place(Pose2::new(start[0], start[1], theta))
-                .map_err(robot_error)?;
+            let start_pose = Pose2::new(start[0], start[1], theta);
+            robot.place(start_pose).map_err(robot_error)?;
             if let Some((action, ticks)) = test.rest {
-                for _ in 0..ticks {
-                    robot
-                        .step(&Command::Discrete(action))
-                        .map_err(robot_error)?;
-                }
+                Engine::hold(robot, action, ticks)?;
                 // Resting may have nudged it: put it back exactly.
-                robot
-                    .place(Pose2::new(start[0], start[1], theta))
-                    .map_err(robot_error)?;
+                robot.place(start_pose).map_err(robot_error)?;
             }
-            let mut obs: Observation = robot.observe().map_err(robot_error)?;
-            let mut behaviour = Behaviour::new(&scenario.behaviour, scenario.actions.len(), None);
-            let mut samples: Vec<Sample> = Vec::with_capacity(test.ticks as usize);
-            for t in 0..test.ticks {
-                let inputs = prediction_inputs(scenario, |id| horde.prediction(id));
-                features
-                    .encode(&obs.values, &inputs, &mut x)
-                    .map_err(|source| RunError::Horde {
-                        tick: t,
-                        at: format!(" (control test, {policy} episode {i})"),
-                        source,
-                    })?;
-                let a = if policy == "greedy" {
-                    horde
-                        .greedy_action(demon, &x)
-                        .map_err(|source| RunError::Horde {
-                            tick: t,
-                            at: format!(" (control test, episode {i})"),
-                            source,
-                        })?
-                } else {
-                    behaviour.choose(t, &obs, None, rng).0
-                };
-                obs = robot
-                    .step(&Command::Discrete(a))
-                    .map_err(|source| RunError::Robot { tick: t, source })?;
-                let pose = robot.pose().ok_or_else(|| {
-                    RunError::Other("the control test needs a simulated robot".into())
-                })?;
-                let predictions = horde.predictions();
-                let (cumulant, _) =
-                    cumulant_and_gamma(scenario, test.demon, &obs.values, &x, &predictions);
-                let distance = (pose.x - goal[0]).hypot(pose.y - goal[1]);
-                writeln!(
-                    csv,
-                    "{policy},{i},{t},{},{},{},{},{},{},{}",
-                    obs.time,
-                    pose.x,
-                    pose.y,
-                    pose.theta,
-                    distance,
-                    cumulant,
-                    scenario.actions.name(a).unwrap_or("?")
-                )
-                .map_err(write_error)?;
-                samples.push(Sample {
-                    time: obs.time,
-                    pose,
-                    distance,
-                    cumulant,
-                });
+            let driver: Box<dyn Policy> = if policy == "greedy" {
+                Box::new(Greedy::without_exploration(test.demon))
+            } else {
+                policies::build(scenario)
+            };
+            let at = move |_| format!(" (control test, {policy} episode {i})");
+            let parts = Parts {
+                scenario,
+                robot,
+                features,
+                horde,
+                policy: driver,
+                rng,
+            };
+            let mut engine = Engine::start(parts, Start::frozen(false, at))?;
+            let mut episode = Episode {
+                scenario,
+                demon: test.demon,
+                goal,
+                label: (policy, i),
+                csv: &mut csv,
+                csv_path: &csv_path,
+                samples: Vec::with_capacity(test.ticks as usize),
+            };
+            for _ in 0..test.ticks {
+                engine.tick(&mut [&mut episode])?;
             }
+            let samples = episode.samples;
             runs.push(judge_episode(policy, i, theta, &samples, test));
             trajectories.push((policy.to_owned(), samples));
         }
@@ -251,6 +198,95 @@ pub fn run_control_test(
         control_plot(scenario, &summary, &trajectories, &out.join("control.png"))?;
     }
     Ok(summary)
+}
+
+/// The control test's goal and start, from the robot's world.
+fn goal_and_start(
+    robot: &dyn ScenarioRobot,
+    test: &ControlTest,
+) -> Result<([f64; 2], [f64; 2]), RunError> {
+    let goal = robot.landmark(&test.goal).ok_or_else(|| {
+        RunError::Other(format!(
+            "the robot's world has no landmark `{}` for the control test's goal",
+            test.goal
+        ))
+    })?;
+    let start = match test.start {
+        Some(s) => s,
+        None => robot.landmark("centre").ok_or_else(|| {
+            RunError::Other("the robot's world has no centre for the control test".into())
+        })?,
+    };
+    Ok((goal, start))
+}
+
+/// Creates `episodes.csv` with its header.
+fn episodes_csv(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, RunError> {
+    let write_error = |source| RunError::Write {
+        path: path.to_owned(),
+        source,
+    };
+    let mut csv = std::io::BufWriter::new(std::fs::File::create(path).map_err(write_error)?);
+    writeln!(
+        csv,
+        "policy,episode,tick,time,x,y,heading,distance,cumulant,action"
+    )
+    .map_err(write_error)?;
+    Ok(csv)
+}
+
+/// Records an episode, tick by tick: its rows of `episodes.csv` and its samples.
+struct Episode<'a> {
+    scenario: &'a Scenario,
+    demon: usize,
+    goal: [f64; 2],
+    /// The policy's name and the episode's number.
+    label: (&'a str, usize),
+    csv: &'a mut std::io::BufWriter<std::fs::File>,
+    csv_path: &'a Path,
+    samples: Vec<Sample>,
+}
+
+impl Observer for Episode<'_> {
+    fn transition(&mut self, tr: &Transition<'_>) -> Result<(), RunError> {
+        let pose = tr
+            .robot
+            .pose()
+            .ok_or_else(|| RunError::Other("the control test needs a simulated robot".into()))?;
+        // The cumulant at `S_{t+1}`, with the features of `S_t` as the test always read it.
+        let (cumulant, _) = cumulant_and_gamma(
+            self.scenario,
+            self.demon,
+            &tr.obs_tp1.values,
+            tr.x_t,
+            tr.v_tp1,
+        );
+        let distance = (pose.x - self.goal[0]).hypot(pose.y - self.goal[1]);
+        let (policy, i) = self.label;
+        writeln!(
+            self.csv,
+            "{policy},{i},{},{},{},{},{},{},{},{}",
+            tr.t,
+            tr.obs_tp1.time,
+            pose.x,
+            pose.y,
+            pose.theta,
+            distance,
+            cumulant,
+            self.scenario.actions.name(tr.a_t).unwrap_or("?")
+        )
+        .map_err(|source| RunError::Write {
+            path: self.csv_path.to_owned(),
+            source,
+        })?;
+        self.samples.push(Sample {
+            time: tr.obs_tp1.time,
+            pose,
+            distance,
+            cumulant,
+        });
+        Ok(())
+    }
 }
 
 /// Whether an episode reached the goal and stayed for its last quarter, and its figures.

@@ -4,7 +4,7 @@
 //! with probability `persistence`) interrupted by tests. After a tick of the random behaviour a
 //! test starts with probability `probability`: one of the test policies (constant actions) is
 //! picked uniformly and followed for `ticks` ticks, then a hand-coded recovery moves the robot
-//! away from the walls for at most `recovery_seconds` ([`RecoverToCentre`]). As in the thesis:
+//! away from the walls for at most `recovery_seconds` ([`RecoverToCentre`](horde_sim::RecoverToCentre)). As in the thesis:
 //!
 //! - **No learning during tests and recovery.** Only the random behaviour's transitions are
 //!   learned from; at every test or recovery tick the Horde is told the new state
@@ -27,65 +27,28 @@
 //! The run writes `excursions.csv` (one row per tested demon), `excursions.png` (the median
 //! NMSE over the run, all demons and external and internal sensors apart, thesis Fig. 8.3),
 //! and with RUPEE-monitored demons `rupee-rmse.png` (each demon's final RUPEE_vec against its
-//! excursion RMSE, thesis §8.4.2), and adds an `"excursions"` object to `summary.json`.
+//! excursion RMSE, thesis §8.4.2), and gives the `"excursions"` object of `summary.json`.
+//!
+//! The policy itself (the phase machine) is [`ExcursionPolicy`](super::policies::ExcursionPolicy);
+//! this module validates its table and scores the tests.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use rand::Rng;
-use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
-use toml::Spanned;
+use serde::Serialize;
 
-use super::behaviour::BehaviourSpec;
 use super::config::Scenario;
-use super::error::{RunError, ScenarioError, SourceText};
+use super::error::RunError;
 use super::plot::{Curve, Panel, draw};
 use super::report::median;
 use super::runner::write_file;
 use horde_core::{Cumulant, DemonId, Horde, TargetPolicy, Termination, UnbiasedEma};
-use horde_robot::{ActionSet, Legend, Observation};
-use horde_sim::{RecoverToCentre, RecoveryParams};
+use horde_sim::RecoveryParams;
 
-/// The thesis's test length (§8.4.1: `ln(10⁻⁵) / ln(0.8)`, rounded up).
-pub const DEFAULT_TEST_TICKS: u64 = 50;
-/// About 2000 tests in 103 200 learned ticks (§8.4.1: 400 tests of each of 5 policies).
-pub const DEFAULT_PROBABILITY: f64 = 0.02;
-/// The longest recovery, s (§8.4.1: "did not last longer than two seconds").
-pub const DEFAULT_RECOVERY_SECONDS: f64 = 2.0;
-/// The thesis's external sensors (§8.4.1): cumulant channels whose names start so.
-pub const DEFAULT_EXTERNAL: [&str; 5] = ["Thermal", "IRLight", "IRDistance", "Mag", "Light"];
+pub(crate) use super::policies::{RawExcursions, excursion_spec as spec};
+
 /// The moving average of the errors over tests (§8.4.1: β₀ = 0.001).
 pub const ERROR_BETA_0: f64 = 0.001;
-
-/// `[behaviour.excursions]` as written.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawExcursions {
-    /// The test policies, constant actions (default: the behaviour's actions).
-    pub policies: Option<Vec<Spanned<String>>>,
-    /// Ticks per test (default 50).
-    pub ticks: Option<Spanned<i64>>,
-    /// The probability that a test starts after a learned tick (default 0.02).
-    pub probability: Option<Spanned<f64>>,
-    /// The longest recovery after a test, s (default 2; 0: no recovery).
-    pub recovery_seconds: Option<Spanned<f64>>,
-    /// The recovery's (distance channel, action away from it) pairs (default: the simulated
-    /// Critterbot's front, left, right and back IR distance sensors).
-    pub recovery: Option<Vec<Spanned<RawSide>>>,
-    /// The recovery is over when every side reads below this (default 30).
-    pub clear_below: Option<Spanned<f64>>,
-    /// Name prefixes of the external sensors, reported apart (default: the thesis's).
-    pub external: Option<Vec<Spanned<String>>>,
-}
-
-/// `{ channel = "IRDistance0", action = "backward" }`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawSide {
-    pub channel: Spanned<String>,
-    pub action: Spanned<String>,
-}
 
 /// A validated excursions behaviour.
 #[derive(Clone, Debug, PartialEq)]
@@ -103,177 +66,11 @@ pub struct ExcursionSpec {
     pub external: Vec<String>,
 }
 
-/// Validates `[behaviour.excursions]` (or its absence: every default) of a behaviour whose
-/// random part is `actions` and `persistence`.
-pub(crate) fn spec(
-    src: &SourceText<'_>,
-    kind_span: std::ops::Range<usize>,
-    raw: Option<&Spanned<RawExcursions>>,
-    legend: &Legend,
-    action_set: &ActionSet,
-    actions: Vec<usize>,
-    persistence: f64,
-) -> Result<ExcursionSpec, ScenarioError> {
-    let empty = RawExcursions {
-        policies: None,
-        ticks: None,
-        probability: None,
-        recovery_seconds: None,
-        recovery: None,
-        clear_below: None,
-        external: None,
-    };
-    let (e, span) = match raw {
-        Some(r) => (r.get_ref(), r.span()),
-        None => (&empty, kind_span.clone()),
-    };
-    let action = |name: &Spanned<String>| {
-        action_set.index_of(name.get_ref()).ok_or_else(|| {
-            src.error(
-                name.span(),
-                format!(
-                    "unknown action `{}`: the robot's actions are {}",
-                    name.get_ref(),
-                    action_set.names().join(", ")
-                ),
-            )
-        })
-    };
-    let policies = match &e.policies {
-        Some(list) => list.iter().map(action).collect::<Result<Vec<_>, _>>()?,
-        None => actions.clone(),
-    };
-    if policies.is_empty() {
-        return Err(src.error(span, "`policies` must name at least one test policy"));
-    }
-    let ticks = match &e.ticks {
-        Some(t) if *t.get_ref() >= 1 => *t.get_ref() as u64,
-        Some(t) => {
-            return Err(src.error(
-                t.span(),
-                format!(
-                    "`ticks` = {} is not allowed: a test lasts at least 1 tick (the thesis: 50)",
-                    t.get_ref()
-                ),
-            ));
-        }
-        None => DEFAULT_TEST_TICKS,
-    };
-    let probability = match &e.probability {
-        Some(p) if *p.get_ref() > 0.0 && *p.get_ref() <= 1.0 => *p.get_ref(),
-        Some(p) => {
-            return Err(src.error(
-                p.span(),
-                format!(
-                    "`probability` = {} is not allowed: the chance that a test starts after a \
-                     learned tick is in (0, 1] (the thesis: about 0.02)",
-                    p.get_ref()
-                ),
-            ));
-        }
-        None => DEFAULT_PROBABILITY,
-    };
-    let seconds = match &e.recovery_seconds {
-        Some(s) if s.get_ref().is_finite() && *s.get_ref() >= 0.0 => *s.get_ref(),
-        Some(s) => {
-            return Err(src.error(
-                s.span(),
-                format!(
-                    "`recovery_seconds` = {} is not allowed: it is ≥ 0 s (0: no recovery; the \
-                     thesis: 2)",
-                    s.get_ref()
-                ),
-            ));
-        }
-        None => DEFAULT_RECOVERY_SECONDS,
-    };
-    let mut params = RecoveryParams {
-        max_seconds: seconds,
-        ..RecoveryParams::default()
-    };
-    if let Some(sides) = &e.recovery {
-        params.sides = Vec::with_capacity(sides.len());
-        for side in sides {
-            let s = side.get_ref();
-            if legend.index_of(s.channel.get_ref()).is_none() {
-                return Err(src.error(
-                    s.channel.span(),
-                    format!(
-                        "unknown channel `{}`: the robot's channels are {}",
-                        s.channel.get_ref(),
-                        legend.names().collect::<Vec<_>>().join(", ")
-                    ),
-                ));
-            }
-            action(&s.action)?;
-            params
-                .sides
-                .push((s.channel.get_ref().clone(), s.action.get_ref().clone()));
-        }
-    }
-    if let Some(c) = &e.clear_below {
-        if !c.get_ref().is_finite() {
-            return Err(src.error(c.span(), "`clear_below` must be a finite number"));
-        }
-        params.clear_below = *c.get_ref();
-    }
-    let recovery = if seconds > 0.0 {
-        // The defaults name the Critterbot's sensors and actions: another robot names its own.
-        RecoverToCentre::new(legend, action_set, &params, 0.1).map_err(|err| {
-            let at = e
-                .recovery
-                .as_ref()
-                .and_then(|s| s.first())
-                .map_or(span.clone(), Spanned::span);
-            src.error(
-                at,
-                format!(
-                    "the recovery after each test cannot be built: {err}; give `recovery = \
-                     [{{ channel = \"…\", action = \"…\" }}, …]` (a distance channel that grows \
-                     near a wall and the action away from it) or `recovery_seconds = 0`"
-                ),
-            )
-        })?;
-        Some(params)
-    } else {
-        None
-    };
-    let external = match &e.external {
-        Some(list) => list.iter().map(|s| s.get_ref().clone()).collect(),
-        None => DEFAULT_EXTERNAL.iter().map(|s| (*s).to_owned()).collect(),
-    };
-    Ok(ExcursionSpec {
-        actions,
-        persistence,
-        policies,
-        ticks,
-        probability,
-        recovery,
-        external,
-    })
-}
-
-/// What the driver is doing.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Phase {
-    /// The random behaviour, learned from; `learned` once it has taken a tick since the last
-    /// test (a test starts only after a learned tick, as in Algorithm 1).
-    Behaviour {
-        learned: bool,
-    },
-    /// Test policy `action`, `left` more ticks after this one.
-    Test {
-        action: usize,
-        left: u64,
-    },
-    Recovery,
-}
-
 /// One test's measurement in progress.
 #[derive(Debug)]
 struct Active {
     start: u64,
-    /// Indices into [`Excursions::tested`].
+    /// Indices into [`ExcursionScoring::tested`].
     demons: Vec<usize>,
     v: Vec<f64>,
     g: Vec<f64>,
@@ -291,40 +88,25 @@ struct Tested {
     z_max: f64,
 }
 
-/// The excursions of a run: the phase machine that picks test and recovery actions, and the
-/// measurement of the tested demons.
+/// The measurement of the tested demons on the excursions of a run (the excursions policy,
+/// [`ExcursionPolicy`](super::policies::ExcursionPolicy), tells it when a test starts).
 #[derive(Debug)]
-pub struct Excursions {
+pub struct ExcursionScoring {
     spec: ExcursionSpec,
-    recovery: Option<RecoverToCentre>,
-    phase: Phase,
-    /// Whether the action of the current tick is learned from.
-    learning: bool,
     tested: Vec<Tested>,
     /// Per action: the indices into `tested` of the demons whose target policy it is.
     by_action: Vec<Vec<usize>>,
     active: Option<Active>,
     tests: u64,
-    test_ticks: u64,
-    recovery_ticks: u64,
-    learned_ticks: u64,
+    /// Ticks of tests, of recoveries and of the random behaviour (learned from).
+    pub(crate) test_ticks: u64,
+    pub(crate) recovery_ticks: u64,
+    pub(crate) learned_ticks: u64,
 }
 
-impl Excursions {
-    /// The excursions of `scenario`, when its behaviour has them.
-    pub fn new(scenario: &Scenario) -> Option<Self> {
-        let BehaviourSpec::Excursions(spec) = &scenario.behaviour else {
-            return None;
-        };
-        let recovery = spec.recovery.as_ref().map(|params| {
-            RecoverToCentre::new(
-                &scenario.legend,
-                &scenario.actions,
-                params,
-                scenario.control_period,
-            )
-            .expect("the recovery was built during validation")
-        });
+impl ExcursionScoring {
+    /// The tested demons of `scenario`, whose behaviour is `spec`.
+    pub fn new(scenario: &Scenario, spec: &ExcursionSpec) -> Self {
         let mut by_action = vec![Vec::new(); scenario.actions.len()];
         let mut tested = Vec::new();
         for (k, d) in scenario.demons.iter().enumerate() {
@@ -342,11 +124,8 @@ impl Excursions {
                 });
             }
         }
-        Some(Self {
+        Self {
             spec: spec.clone(),
-            recovery,
-            phase: Phase::Behaviour { learned: false },
-            learning: true,
             tested,
             by_action,
             active: None,
@@ -354,76 +133,38 @@ impl Excursions {
             test_ticks: 0,
             recovery_ticks: 0,
             learned_ticks: 0,
-        })
+        }
     }
 
-    /// The action of tick `tick` when a test or the recovery picks it (with μ = 1), or `None`
-    /// when the random behaviour does (the runner asks it). A test starting now records the
-    /// predictions `predictions` (`V_t`) of the demons it tests.
-    pub fn choose(
-        &mut self,
-        tick: u64,
-        obs: &Observation,
-        predictions: &[f64],
-        rng: &mut ChaCha8Rng,
-    ) -> Option<(usize, f64)> {
-        if self.phase == Phase::Recovery {
-            match self.recovery.as_mut().and_then(|r| r.act(obs)) {
-                Some(a) => {
-                    self.learning = false;
-                    self.recovery_ticks += 1;
-                    return Some((a, 1.0));
-                }
-                None => self.phase = Phase::Behaviour { learned: false },
-            }
-        }
-        if self.phase == (Phase::Behaviour { learned: true })
-            && rng.random::<f64>() < self.spec.probability
-        {
-            let action = self.spec.policies[rng.random_range(0..self.spec.policies.len())];
-            let demons = self.by_action[action].clone();
-            self.active = Some(Active {
-                start: tick,
-                v: demons
+    /// Whether demon `k`'s cumulant is one of the external sensors (thesis §8.4.1).
+    fn is_external(&self, scenario: &Scenario, k: usize) -> bool {
+        match &scenario.demons[k].question.cumulant {
+            Cumulant::Channel(c) => scenario.legend.get(*c).is_some_and(|spec| {
+                self.spec
+                    .external
                     .iter()
-                    .map(|&i| predictions[self.tested[i].demon])
-                    .collect(),
-                g: vec![0.0; demons.len()],
-                discount: vec![1.0; demons.len()],
-                demons,
-                steps: 0,
-            });
-            self.tests += 1;
-            self.phase = Phase::Test {
-                action,
-                left: self.spec.ticks,
-            };
+                    .any(|p| spec.name.starts_with(p.as_str()))
+            }),
+            _ => false,
         }
-        if let Phase::Test { action, left } = self.phase {
-            self.phase = if left > 1 {
-                Phase::Test {
-                    action,
-                    left: left - 1,
-                }
-            } else {
-                if let Some(r) = &mut self.recovery {
-                    r.start();
-                }
-                Phase::Recovery
-            };
-            self.learning = false;
-            self.test_ticks += 1;
-            return Some((action, 1.0));
-        }
-        self.phase = Phase::Behaviour { learned: true };
-        self.learning = true;
-        self.learned_ticks += 1;
-        None
     }
 
-    /// Whether this tick's transition is learned from (its action was the random behaviour's).
-    pub fn learning(&self) -> bool {
-        self.learning
+    /// A test of constant action `action` starts at tick `tick`: it records the predictions
+    /// `V_t` of the demons it tests.
+    pub fn start(&mut self, tick: u64, action: usize, predictions: &[f64]) {
+        let demons = self.by_action[action].clone();
+        self.active = Some(Active {
+            start: tick,
+            v: demons
+                .iter()
+                .map(|&i| predictions[self.tested[i].demon])
+                .collect(),
+            g: vec![0.0; demons.len()],
+            discount: vec![1.0; demons.len()],
+            demons,
+            steps: 0,
+        });
+        self.tests += 1;
     }
 
     /// After tick `tick`: `z_gamma(k)` gives `(Z_{t+1}, γ_{t+1})` of demon `k`. Tracks each
@@ -464,15 +205,7 @@ impl Excursions {
         horde: &Horde,
         out: &Path,
     ) -> Result<serde_json::Value, RunError> {
-        let external = |k: usize| match &scenario.demons[k].question.cumulant {
-            Cumulant::Channel(c) => scenario.legend.get(*c).is_some_and(|spec| {
-                self.spec
-                    .external
-                    .iter()
-                    .any(|p| spec.name.starts_with(p.as_str()))
-            }),
-            _ => false,
-        };
+        let external = |k: usize| self.is_external(scenario, k);
         let reports: Vec<DemonExcursions> = self
             .tested
             .iter()
@@ -568,15 +301,7 @@ impl Excursions {
         let external: Vec<bool> = self
             .tested
             .iter()
-            .map(|t| match &scenario.demons[t.demon].question.cumulant {
-                Cumulant::Channel(c) => scenario.legend.get(*c).is_some_and(|spec| {
-                    self.spec
-                        .external
-                        .iter()
-                        .any(|p| spec.name.starts_with(p.as_str()))
-                }),
-                _ => false,
-            })
+            .map(|t| self.is_external(scenario, t.demon))
             .collect();
         let variances: Vec<Option<f64>> =
             self.tested.iter().map(|t| variance(&t.samples)).collect();
@@ -873,22 +598,6 @@ fn scatter_plot(r: &RupeeComparison, path: &Path) -> Result<(), RunError> {
         }],
         path,
     )
-}
-
-/// Adds the `"excursions"` object to the `summary.json` in `out`.
-pub fn add_to_summary(out: &Path, excursions: serde_json::Value) -> Result<(), RunError> {
-    let path = out.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|source| RunError::Write {
-        path: path.clone(),
-        source,
-    })?;
-    let mut summary: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| RunError::Other(format!("{} is not JSON: {e}", path.display())))?;
-    if let Some(map) = summary.as_object_mut() {
-        map.insert("excursions".into(), excursions);
-    }
-    let text = serde_json::to_string_pretty(&summary).expect("a summary serialises");
-    write_file(&path, text.as_bytes())
 }
 
 #[cfg(test)]

@@ -30,8 +30,8 @@
 //!   check, being put down elsewhere, the dock's contacts) and implement
 //!   [`SimulatedRobot`](horde_robot::SimulatedRobot): the scripted world events, their pose,
 //!   the pen's landmarks, and the scene a renderer draws ([`World::scene`], [`Pen::scene`]).
-//! - [`RightWallFollower`], [`RandomWithPersistence`] and [`RecoverToCentre`] (thesis §8.4.1)
-//!   are behaviours that need only the observation (and an RNG).
+//! - [`RecoverToCentre`] (thesis §8.4.1) is the excursions' recovery, a behaviour that needs only
+//!   the observation.
 //!
 //! This module knows nothing of learning (`horde`); it meets the learner only through the robot
 //! seam.
@@ -55,9 +55,7 @@ mod seam;
 mod world;
 
 pub use battery::{BatteryParams, ChargeState};
-pub use behaviour::{
-    RandomWithPersistence, RecoverToCentre, RecoveryParams, RightWallFollower, WallFollowerParams,
-};
+pub use behaviour::{RecoverToCentre, RecoveryParams};
 pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
 pub use create::SimCreate;
 pub use create_config::{
