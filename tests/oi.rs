@@ -1233,6 +1233,161 @@ fn a_false_start_with_a_long_length_does_not_lose_frames() {
     assert_eq!(frames(&parser.finish()).len(), 1);
 }
 
+#[test]
+fn the_specification_example_uses_the_header_in_its_checksum() {
+    assert_eq!(
+        SPEC_FRAME.iter().map(|&b| u32::from(b)).sum::<u32>() % 256,
+        0
+    );
+    let frame =
+        decode_stream_frame(&SPEC_FRAME, ChecksumAcceptance::Either, Dialect::Create).unwrap();
+    assert_eq!(frame.checksum_rule, ChecksumRule::IncludingHeader);
+    assert_eq!(frame.ids, [29, 13]);
+    assert_eq!(frame.readings, spec_readings());
+    assert_eq!(
+        encode_stream_frame(&spec_readings(), ChecksumRule::IncludingHeader).unwrap(),
+        SPEC_FRAME
+    );
+    assert_eq!(
+        encode_stream_frame(&spec_readings(), ChecksumRule::ExcludingHeader).unwrap(),
+        EXCLUDING_FRAME
+    );
+    let only_excluding = ChecksumAcceptance::Only(ChecksumRule::ExcludingHeader);
+    assert_eq!(
+        decode_stream_frame(&SPEC_FRAME, only_excluding, Dialect::Create),
+        Err(OiError::BadChecksum {
+            expected: 182,
+            found: 163
+        })
+    );
+    assert_eq!(
+        decode_stream_frame(&EXCLUDING_FRAME, only_excluding, Dialect::Create)
+            .unwrap()
+            .checksum_rule,
+        ChecksumRule::ExcludingHeader
+    );
+}
+
+#[test]
+fn parser_reports_which_rule_matched() {
+    let mut parser = StreamParser::new(Dialect::Create, ChecksumAcceptance::Either);
+    let mut bytes = SPEC_FRAME.to_vec();
+    bytes.extend_from_slice(&EXCLUDING_FRAME);
+    let rules: Vec<_> = parser
+        .push(&bytes)
+        .into_iter()
+        .map(|e| match e {
+            ParseEvent::Frame(f) => f.checksum_rule,
+            other => panic!("unexpected {other:?}"),
+        })
+        .collect();
+    assert_eq!(
+        rules,
+        [ChecksumRule::IncludingHeader, ChecksumRule::ExcludingHeader]
+    );
+    assert_eq!(parser.buffered(), 0);
+}
+
+#[test]
+fn bad_checksum_then_good_frame() {
+    let mut parser = StreamParser::new(
+        Dialect::Create,
+        ChecksumAcceptance::Only(ChecksumRule::IncludingHeader),
+    );
+    let mut bytes = SPEC_FRAME.to_vec();
+    bytes[7] = 164;
+    bytes.extend_from_slice(&SPEC_FRAME);
+    let events = parser.push(&bytes);
+    assert_eq!(events.len(), 2, "{events:?}");
+    assert_eq!(
+        events[0],
+        ParseEvent::BadChecksum {
+            expected: 163,
+            found: 164
+        }
+    );
+    assert!(matches!(&events[1], ParseEvent::Frame(f) if f.readings == spec_readings()));
+}
+
+#[test]
+fn a_bad_frame_is_reported_once_even_with_a_19_in_its_data() {
+    // Packet 29 = 0x1302 puts "19, 2, 8, 1" inside the data: a consistent-looking candidate.
+    let readings = [
+        SensorReading::new(29, 0x1302).unwrap(),
+        SensorReading::new(8, 1).unwrap(),
+    ];
+    let mut bytes = encode_stream_frame(&readings, ChecksumRule::IncludingHeader).unwrap();
+    assert_eq!(bytes, [19, 5, 29, 19, 2, 8, 1, 173]);
+    bytes[7] = 174;
+    bytes.extend_from_slice(&SPEC_FRAME);
+    let mut parser = StreamParser::new(Dialect::Create, ChecksumAcceptance::Either);
+    let events = parser.push(&bytes);
+    assert_eq!(events.len(), 2, "{events:?}");
+    assert_eq!(
+        events[0],
+        ParseEvent::BadChecksum {
+            expected: 173,
+            found: 174
+        }
+    );
+    assert!(matches!(&events[1], ParseEvent::Frame(f) if f.readings == spec_readings()));
+}
+
+#[test]
+fn groups_in_frames_expand() {
+    let readings: Vec<_> = (17..=20)
+        .map(|id| SensorReading::new(id, 1).unwrap())
+        .collect();
+    let bytes = encode_stream_frame_with_ids(
+        &[2],
+        &readings,
+        ChecksumRule::IncludingHeader,
+        Dialect::Create,
+    )
+    .unwrap();
+    assert_eq!(bytes[..3], [19, 7, 2]);
+    let frame = decode_stream_frame(&bytes, ChecksumAcceptance::Either, Dialect::Create).unwrap();
+    assert_eq!(frame.ids, [2]);
+    assert_eq!(frame.readings, readings);
+    assert!(matches!(
+        encode_stream_frame_with_ids(
+            &[2],
+            &readings[1..],
+            ChecksumRule::IncludingHeader,
+            Dialect::Create
+        ),
+        Err(OiError::ReadingsMismatch { .. })
+    ));
+}
+
+#[test]
+fn too_long_frames_are_rejected() {
+    let readings = vec![SensorReading::new(22, 1).unwrap(); 86]; // 86 × 3 = 258 bytes
+    assert!(matches!(
+        encode_stream_frame(&readings, ChecksumRule::IncludingHeader),
+        Err(OiError::OutOfRange {
+            field: "stream frame length",
+            value: 258,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn finish_reports_a_cut_off_frame() {
+    let mut parser = StreamParser::new(Dialect::Create, ChecksumAcceptance::Either);
+    assert!(parser.push(&SPEC_FRAME[..5]).is_empty());
+    assert_eq!(parser.buffered(), 5);
+    assert_eq!(
+        parser.finish(),
+        [ParseEvent::Truncated {
+            expected: 8,
+            available: 5
+        }]
+    );
+    assert_eq!(parser.buffered(), 0);
+}
+
 // ---------------------------------------------------------------- property tests
 
 fn noisy_byte() -> impl Strategy<Value = u8> {

@@ -33,40 +33,25 @@ use super::dialect::Dialect;
 use super::error::OiError;
 use super::packets::PacketId;
 
-/// The serial baud rates of the Baud command (129), by their codes 0–11.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum BaudRate {
-    B300 = 0,
-    B600 = 1,
-    B1200 = 2,
-    B2400 = 3,
-    B4800 = 4,
-    B9600 = 5,
-    B14400 = 6,
-    B19200 = 7,
-    B28800 = 8,
-    B38400 = 9,
-    B57600 = 10,
-    B115200 = 11,
+byte_code_enum! {
+    /// The serial baud rates of the Baud command (129), by their codes 0–11.
+    pub enum BaudRate (field: "baud code", allowed: "0..=11") {
+        B300 = 0,
+        B600 = 1,
+        B1200 = 2,
+        B2400 = 3,
+        B4800 = 4,
+        B9600 = 5,
+        B14400 = 6,
+        B19200 = 7,
+        B28800 = 8,
+        B38400 = 9,
+        B57600 = 10,
+        B115200 = 11,
+    }
 }
 
 impl BaudRate {
-    /// All rates, in code order.
-    pub const ALL: [BaudRate; 12] = [
-        BaudRate::B300,
-        BaudRate::B600,
-        BaudRate::B1200,
-        BaudRate::B2400,
-        BaudRate::B4800,
-        BaudRate::B9600,
-        BaudRate::B14400,
-        BaudRate::B19200,
-        BaudRate::B28800,
-        BaudRate::B38400,
-        BaudRate::B57600,
-        BaudRate::B115200,
-    ];
-
     /// Its code on the wire.
     pub fn code(self) -> u8 {
         self as u8
@@ -74,14 +59,7 @@ impl BaudRate {
 
     /// The rate of code `code` (0–11).
     pub fn from_code(code: u8) -> Result<BaudRate, OiError> {
-        BaudRate::ALL
-            .get(usize::from(code))
-            .copied()
-            .ok_or(OiError::OutOfRange {
-                field: "baud code",
-                value: i64::from(code),
-                allowed: "0..=11",
-            })
+        BaudRate::try_from(code)
     }
 
     pub fn bits_per_second(self) -> u32 {
@@ -352,156 +330,74 @@ fn be16(d: &[u8], at: usize) -> i16 {
 }
 
 impl Command {
+    /// Its opcode, its name in the specification and the robots that have it.
+    fn spec(&self) -> (u8, &'static str, Robots) {
+        use Command::*;
+        use Robots::{Both, Create2Only, CreateOnly};
+        match self {
+            // Both robots.
+            Start => (128, "Start", Both),
+            Baud(_) => (129, "Baud", Both),
+            Control => (130, "Control", Both),
+            Safe => (131, "Safe", Both),
+            Full => (132, "Full", Both),
+            Spot => (134, "Spot", Both),
+            Drive { .. } => (137, "Drive", Both),
+            Leds { .. } => (139, "LEDs", Both),
+            Song { .. } => (140, "Song", Both),
+            Play { .. } => (141, "Play", Both),
+            Sensors { .. } => (142, "Sensors", Both),
+            DriveDirect { .. } => (145, "Drive Direct", Both),
+            Stream { .. } => (148, "Stream", Both),
+            QueryList { .. } => (149, "Query List", Both),
+            PauseResumeStream { .. } => (150, "Pause/Resume Stream", Both),
+            // The Create only.
+            Cover => (135, "Cover", CreateOnly),
+            Demo { .. } => (136, "Demo", CreateOnly),
+            LowSideDrivers { .. } => (138, "Low Side Drivers", CreateOnly),
+            CoverAndDock => (143, "Cover and Dock", CreateOnly),
+            PwmLowSideDrivers { .. } => (144, "PWM Low Side Drivers", CreateOnly),
+            DigitalOutputs { .. } => (147, "Digital Outputs", CreateOnly),
+            SendIr { .. } => (151, "Send IR", CreateOnly),
+            Script { .. } => (152, "Script", CreateOnly),
+            PlayScript => (153, "Play Script", CreateOnly),
+            ShowScript => (154, "Show Script", CreateOnly),
+            WaitTime { .. } => (155, "Wait Time", CreateOnly),
+            WaitDistance { .. } => (156, "Wait Distance", CreateOnly),
+            WaitAngle { .. } => (157, "Wait Angle", CreateOnly),
+            WaitEvent { .. } => (158, "Wait Event", CreateOnly),
+            // The Create 2 only.
+            Reset => (7, "Reset", Create2Only),
+            Stop => (173, "Stop", Create2Only),
+            Power => (133, "Power", Create2Only),
+            Clean => (135, "Clean", Create2Only),
+            Max => (136, "Max", Create2Only),
+            SeekDock => (143, "Seek Dock", Create2Only),
+            Motors { .. } => (138, "Motors", Create2Only),
+            PwmMotors { .. } => (144, "PWM Motors", Create2Only),
+            DrivePwm { .. } => (146, "Drive PWM", Create2Only),
+            SchedulingLeds { .. } => (162, "Scheduling LEDs", Create2Only),
+            DigitLedsRaw { .. } => (163, "Digit LEDs Raw", Create2Only),
+            DigitLedsAscii { .. } => (164, "Digit LEDs ASCII", Create2Only),
+            Buttons { .. } => (165, "Buttons", Create2Only),
+            Schedule { .. } => (167, "Schedule", Create2Only),
+            SetDayTime { .. } => (168, "Set Day/Time", Create2Only),
+        }
+    }
+
     /// Its opcode.
     pub fn opcode(&self) -> u8 {
-        use Command::*;
-        match self {
-            Reset => 7,
-            Start => 128,
-            Baud(_) => 129,
-            Control => 130,
-            Safe => 131,
-            Full => 132,
-            Power => 133,
-            Spot => 134,
-            Cover | Clean => 135,
-            Demo { .. } | Max => 136,
-            Drive { .. } => 137,
-            LowSideDrivers { .. } | Motors { .. } => 138,
-            Leds { .. } => 139,
-            Song { .. } => 140,
-            Play { .. } => 141,
-            Sensors { .. } => 142,
-            CoverAndDock | SeekDock => 143,
-            PwmLowSideDrivers { .. } | PwmMotors { .. } => 144,
-            DriveDirect { .. } => 145,
-            DrivePwm { .. } => 146,
-            DigitalOutputs { .. } => 147,
-            Stream { .. } => 148,
-            QueryList { .. } => 149,
-            PauseResumeStream { .. } => 150,
-            SendIr { .. } => 151,
-            Script { .. } => 152,
-            PlayScript => 153,
-            ShowScript => 154,
-            WaitTime { .. } => 155,
-            WaitDistance { .. } => 156,
-            WaitAngle { .. } => 157,
-            WaitEvent { .. } => 158,
-            SchedulingLeds { .. } => 162,
-            DigitLedsRaw { .. } => 163,
-            DigitLedsAscii { .. } => 164,
-            Buttons { .. } => 165,
-            Schedule { .. } => 167,
-            SetDayTime { .. } => 168,
-            Stop => 173,
-        }
+        self.spec().0
     }
 
     /// Its name in the specification.
     pub fn name(&self) -> &'static str {
-        use Command::*;
-        match self {
-            Start => "Start",
-            Baud(_) => "Baud",
-            Control => "Control",
-            Safe => "Safe",
-            Full => "Full",
-            Spot => "Spot",
-            Drive { .. } => "Drive",
-            Leds { .. } => "LEDs",
-            Song { .. } => "Song",
-            Play { .. } => "Play",
-            Sensors { .. } => "Sensors",
-            DriveDirect { .. } => "Drive Direct",
-            Stream { .. } => "Stream",
-            QueryList { .. } => "Query List",
-            PauseResumeStream { .. } => "Pause/Resume Stream",
-            Cover => "Cover",
-            Demo { .. } => "Demo",
-            LowSideDrivers { .. } => "Low Side Drivers",
-            CoverAndDock => "Cover and Dock",
-            PwmLowSideDrivers { .. } => "PWM Low Side Drivers",
-            DigitalOutputs { .. } => "Digital Outputs",
-            SendIr { .. } => "Send IR",
-            Script { .. } => "Script",
-            PlayScript => "Play Script",
-            ShowScript => "Show Script",
-            WaitTime { .. } => "Wait Time",
-            WaitDistance { .. } => "Wait Distance",
-            WaitAngle { .. } => "Wait Angle",
-            WaitEvent { .. } => "Wait Event",
-            Reset => "Reset",
-            Stop => "Stop",
-            Power => "Power",
-            Clean => "Clean",
-            Max => "Max",
-            SeekDock => "Seek Dock",
-            Motors { .. } => "Motors",
-            PwmMotors { .. } => "PWM Motors",
-            DrivePwm { .. } => "Drive PWM",
-            SchedulingLeds { .. } => "Scheduling LEDs",
-            DigitLedsRaw { .. } => "Digit LEDs Raw",
-            DigitLedsAscii { .. } => "Digit LEDs ASCII",
-            Buttons { .. } => "Buttons",
-            Schedule { .. } => "Schedule",
-            SetDayTime { .. } => "Set Day/Time",
-        }
-    }
-
-    fn robots(&self) -> Robots {
-        use Command::*;
-        match self {
-            Start
-            | Baud(_)
-            | Control
-            | Safe
-            | Full
-            | Spot
-            | Drive { .. }
-            | Leds { .. }
-            | Song { .. }
-            | Play { .. }
-            | Sensors { .. }
-            | DriveDirect { .. }
-            | Stream { .. }
-            | QueryList { .. }
-            | PauseResumeStream { .. } => Robots::Both,
-            Cover
-            | Demo { .. }
-            | LowSideDrivers { .. }
-            | CoverAndDock
-            | PwmLowSideDrivers { .. }
-            | DigitalOutputs { .. }
-            | SendIr { .. }
-            | Script { .. }
-            | PlayScript
-            | ShowScript
-            | WaitTime { .. }
-            | WaitDistance { .. }
-            | WaitAngle { .. }
-            | WaitEvent { .. } => Robots::CreateOnly,
-            Reset
-            | Stop
-            | Power
-            | Clean
-            | Max
-            | SeekDock
-            | Motors { .. }
-            | PwmMotors { .. }
-            | DrivePwm { .. }
-            | SchedulingLeds { .. }
-            | DigitLedsRaw { .. }
-            | DigitLedsAscii { .. }
-            | Buttons { .. }
-            | Schedule { .. }
-            | SetDayTime { .. } => Robots::Create2Only,
-        }
+        self.spec().1
     }
 
     /// Whether the robot of `dialect` has this command.
     pub fn exists_in(&self, dialect: Dialect) -> bool {
-        match self.robots() {
+        match self.spec().2 {
             Robots::Both => true,
             Robots::CreateOnly => dialect == Dialect::Create,
             Robots::Create2Only => dialect == Dialect::Create2,

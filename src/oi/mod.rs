@@ -13,6 +13,43 @@
 //! - [`decode_sensor_reply`] / [`encode_sensor_reply`]: replies to Sensors and Query List.
 //! - [`StreamParser`]: the incremental parser of stream frames; [`encode_stream_frame`].
 
+/// An enumeration the Open Interface sends as one byte: `ALL` lists its values in code order and
+/// `TryFrom<u8>` reads one, an unknown code being [`OiError::OutOfRange`] for `field`.
+macro_rules! byte_code_enum {
+    (
+        $(#[$meta:meta])*
+        pub enum $name:ident (field: $field:literal, allowed: $allowed:literal) {
+            $($variant:ident = $code:literal,)+
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum $name {
+            $($variant = $code,)+
+        }
+
+        impl $name {
+            /// Every value, in code order.
+            pub const ALL: [$name; [$($code),+].len()] = [$($name::$variant),+];
+        }
+
+        impl TryFrom<u8> for $name {
+            type Error = OiError;
+
+            fn try_from(code: u8) -> Result<Self, OiError> {
+                match code {
+                    $($code => Ok($name::$variant),)+
+                    _ => Err(OiError::OutOfRange {
+                        field: $field,
+                        value: i64::from(code),
+                        allowed: $allowed,
+                    }),
+                }
+            }
+        }
+    };
+}
+
 mod command;
 mod dialect;
 mod error;

@@ -200,65 +200,25 @@ impl SensorReading {
     }
 }
 
-/// Packet 21, the charging state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum ChargingState {
-    NotCharging = 0,
-    Reconditioning = 1,
-    FullCharging = 2,
-    TrickleCharging = 3,
-    Waiting = 4,
-    ChargingFault = 5,
-}
-
-impl TryFrom<u8> for ChargingState {
-    type Error = OiError;
-
-    fn try_from(value: u8) -> Result<Self, OiError> {
-        Ok(match value {
-            0 => ChargingState::NotCharging,
-            1 => ChargingState::Reconditioning,
-            2 => ChargingState::FullCharging,
-            3 => ChargingState::TrickleCharging,
-            4 => ChargingState::Waiting,
-            5 => ChargingState::ChargingFault,
-            _ => {
-                return Err(OiError::OutOfRange {
-                    field: "charging state",
-                    value: i64::from(value),
-                    allowed: "0..=5",
-                });
-            }
-        })
+byte_code_enum! {
+    /// Packet 21, the charging state.
+    pub enum ChargingState (field: "charging state", allowed: "0..=5") {
+        NotCharging = 0,
+        Reconditioning = 1,
+        FullCharging = 2,
+        TrickleCharging = 3,
+        Waiting = 4,
+        ChargingFault = 5,
     }
 }
 
-/// Packet 35, the Open Interface mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum OiMode {
-    Off = 0,
-    Passive = 1,
-    Safe = 2,
-    Full = 3,
-}
-
-impl TryFrom<u8> for OiMode {
-    type Error = OiError;
-
-    fn try_from(value: u8) -> Result<Self, OiError> {
-        Ok(match value {
-            0 => OiMode::Off,
-            1 => OiMode::Passive,
-            2 => OiMode::Safe,
-            3 => OiMode::Full,
-            _ => {
-                return Err(OiError::OutOfRange {
-                    field: "oi mode",
-                    value: i64::from(value),
-                    allowed: "0..=3",
-                });
-            }
-        })
+byte_code_enum! {
+    /// Packet 35, the Open Interface mode.
+    pub enum OiMode (field: "oi mode", allowed: "0..=3") {
+        Off = 0,
+        Passive = 1,
+        Safe = 2,
+        Full = 3,
     }
 }
 
