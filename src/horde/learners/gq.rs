@@ -78,21 +78,7 @@ impl Learner for Gq {
         delta
     }
 
-    fn weights(&self) -> &[f64] {
-        &self.w
-    }
-    fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
-    }
-    fn trace(&self) -> Option<&[f64]> {
-        Some(&self.e)
-    }
-    fn name(&self) -> &'static str {
-        "GQ(λ)"
-    }
-    fn is_off_policy(&self) -> bool {
-        true
-    }
+    learner_accessors!("GQ(λ)", off_policy: true);
 }
 
 /// The greedy policy in `q̂(s, a) = wᵀx(s, a)`: probability `1/k` on each of the `k` maximising

@@ -76,21 +76,7 @@ impl Learner for Gtd {
         delta
     }
 
-    fn weights(&self) -> &[f64] {
-        &self.w
-    }
-    fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
-    }
-    fn trace(&self) -> Option<&[f64]> {
-        Some(&self.e)
-    }
-    fn name(&self) -> &'static str {
-        "GTD(λ)"
-    }
-    fn is_off_policy(&self) -> bool {
-        true
-    }
+    learner_accessors!("GTD(λ)", off_policy: true);
 }
 
 /// GTD2 (λ = 0) with state-dependent γ and off-policy ρ. The `lambda` parameter is not used.
@@ -141,19 +127,5 @@ impl Learner for Gtd2 {
         delta
     }
 
-    fn weights(&self) -> &[f64] {
-        &self.w
-    }
-    fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
-    }
-    fn trace(&self) -> Option<&[f64]> {
-        Some(&self.e)
-    }
-    fn name(&self) -> &'static str {
-        "GTD2"
-    }
-    fn is_off_policy(&self) -> bool {
-        true
-    }
+    learner_accessors!("GTD2", off_policy: true);
 }

@@ -72,19 +72,5 @@ impl Learner for Htd {
         delta
     }
 
-    fn weights(&self) -> &[f64] {
-        &self.w
-    }
-    fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
-    }
-    fn trace(&self) -> Option<&[f64]> {
-        Some(&self.e)
-    }
-    fn name(&self) -> &'static str {
-        "HTD(λ)"
-    }
-    fn is_off_policy(&self) -> bool {
-        true
-    }
+    learner_accessors!("HTD(λ)", off_policy: true);
 }

@@ -10,6 +10,29 @@
 //! bootstraps with `gamma_tp1` (so `gamma_tp1 = 0` ends one; `x_tp1` is then not used by the
 //! target). There is no hidden "episode start" flag.
 
+/// The [`Learner`] methods every learner here shares, for one whose primary weights and trace
+/// are its fields `w` and `e`: `learner_accessors!("TD(λ)", off_policy: false)` inside its
+/// `impl Learner` writes `weights`, `weights_mut`, `trace`, `name` and `is_off_policy`.
+macro_rules! learner_accessors {
+    ($name:expr, off_policy: $off_policy:expr) => {
+        fn weights(&self) -> &[f64] {
+            &self.w
+        }
+        fn weights_mut(&mut self) -> &mut [f64] {
+            &mut self.w
+        }
+        fn trace(&self) -> Option<&[f64]> {
+            Some(&self.e)
+        }
+        fn name(&self) -> &'static str {
+            $name
+        }
+        fn is_off_policy(&self) -> bool {
+            $off_policy
+        }
+    };
+}
+
 mod gq;
 mod gtd;
 mod htd;
@@ -21,7 +44,7 @@ pub use gq::{ControlTransition, Gq, GreedyGq, greedy_probabilities};
 pub use gtd::{Gtd, Gtd2};
 pub use htd::Htd;
 pub use lstd::Lstd;
-pub use td::{OffPolicyTd, Td};
+pub use td::{OffPolicyTd, Td, TdLambda};
 pub use true_online_td::TrueOnlineTd;
 
 use serde::{Deserialize, Serialize};

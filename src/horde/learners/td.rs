@@ -9,16 +9,23 @@
 
 use super::{CheckedParams, Learner, StepSize, Transition, axpy, scale};
 
-/// On-policy TD(λ) with accumulating traces. It ignores `rho_t`.
+/// TD(λ) with accumulating traces; with `OFF_POLICY` the trace is weighted by `rho_t`. Use it as
+/// [`Td`] or [`OffPolicyTd`].
 #[derive(Clone, Debug)]
-pub struct Td {
+pub struct TdLambda<const OFF_POLICY: bool> {
     alpha: StepSize,
     lambda: f64,
     w: Vec<f64>,
     e: Vec<f64>,
 }
 
-impl Td {
+/// On-policy TD(λ) with accumulating traces. It ignores `rho_t`.
+pub type Td = TdLambda<false>;
+
+/// Importance-sampled off-policy TD(λ).
+pub type OffPolicyTd = TdLambda<true>;
+
+impl<const OFF_POLICY: bool> TdLambda<OFF_POLICY> {
     /// TD(λ) over `n` features, all weights zero.
     pub fn new(n: usize, params: &CheckedParams) -> Self {
         Self {
@@ -30,78 +37,21 @@ impl Td {
     }
 }
 
-impl Learner for Td {
+impl<const OFF_POLICY: bool> Learner for TdLambda<OFF_POLICY> {
     fn update(&mut self, tr: &Transition<'_>) -> f64 {
         let alpha = self.alpha.at(tr.x_t);
         let delta = tr.z_tp1 + tr.gamma_tp1 * tr.x_tp1.dot(&self.w) - tr.x_t.dot(&self.w);
         scale(&mut self.e, tr.gamma_t * self.lambda);
         tr.x_t.add_scaled_to(1.0, &mut self.e);
-        axpy(&mut self.w, alpha * delta, &self.e);
-        delta
-    }
-
-    fn weights(&self) -> &[f64] {
-        &self.w
-    }
-    fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
-    }
-    fn trace(&self) -> Option<&[f64]> {
-        Some(&self.e)
-    }
-    fn name(&self) -> &'static str {
-        "TD(λ)"
-    }
-    fn is_off_policy(&self) -> bool {
-        false
-    }
-}
-
-/// Importance-sampled off-policy TD(λ).
-#[derive(Clone, Debug)]
-pub struct OffPolicyTd {
-    alpha: StepSize,
-    lambda: f64,
-    w: Vec<f64>,
-    e: Vec<f64>,
-}
-
-impl OffPolicyTd {
-    /// Off-policy TD(λ) over `n` features, all weights zero.
-    pub fn new(n: usize, params: &CheckedParams) -> Self {
-        Self {
-            alpha: params.alpha(),
-            lambda: params.lambda(),
-            w: vec![0.0; n],
-            e: vec![0.0; n],
+        if OFF_POLICY {
+            scale(&mut self.e, tr.rho_t);
         }
-    }
-}
-
-impl Learner for OffPolicyTd {
-    fn update(&mut self, tr: &Transition<'_>) -> f64 {
-        let alpha = self.alpha.at(tr.x_t);
-        let delta = tr.z_tp1 + tr.gamma_tp1 * tr.x_tp1.dot(&self.w) - tr.x_t.dot(&self.w);
-        scale(&mut self.e, tr.gamma_t * self.lambda);
-        tr.x_t.add_scaled_to(1.0, &mut self.e);
-        scale(&mut self.e, tr.rho_t);
         axpy(&mut self.w, alpha * delta, &self.e);
         delta
     }
 
-    fn weights(&self) -> &[f64] {
-        &self.w
-    }
-    fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
-    }
-    fn trace(&self) -> Option<&[f64]> {
-        Some(&self.e)
-    }
-    fn name(&self) -> &'static str {
-        "off-policy TD(λ)"
-    }
-    fn is_off_policy(&self) -> bool {
-        true
-    }
+    learner_accessors!(
+        if OFF_POLICY { "off-policy TD(λ)" } else { "TD(λ)" },
+        off_policy: OFF_POLICY
+    );
 }

@@ -58,19 +58,5 @@ impl Learner for TrueOnlineTd {
         delta
     }
 
-    fn weights(&self) -> &[f64] {
-        &self.w
-    }
-    fn weights_mut(&mut self) -> &mut [f64] {
-        &mut self.w
-    }
-    fn trace(&self) -> Option<&[f64]> {
-        Some(&self.e)
-    }
-    fn name(&self) -> &'static str {
-        "true online TD(λ)"
-    }
-    fn is_off_policy(&self) -> bool {
-        false
-    }
+    learner_accessors!("true online TD(λ)", off_policy: false);
 }
