@@ -23,9 +23,10 @@ use serde::{Deserialize, Serialize};
 use crate::horde::fast::FastHorde;
 use crate::horde::features::{self, ChannelRange, FeatureFunction};
 use crate::horde::{
-    Cumulant, DemonSet, GibbsPolicy, HordeError, LearnerKind, LearnerParams, Question, RupeeScalar,
-    RupeeVec, SparseVec, Step, StepSize, TargetPolicy, Termination,
+    Cumulant, DemonSet, GibbsPolicy, HordeError, LearnerKind, LearnerParams, Question, RupeeKind,
+    RupeeScalar, RupeeVec, SparseVec, Step, StepSize, TargetPolicy, Termination,
 };
+use crate::robot::critterbot_legend;
 
 /// The four nexting time scales (0.1, 0.5, 2 and 8 s at 10 Hz).
 pub const NEXTING_GAMMAS: [f64; 4] = [0.0, 0.8, 0.95, 0.9875];
@@ -67,11 +68,21 @@ pub struct Tick {
 /// Number of Critterbot actions in the benchmarks (`μ = 1/7`).
 pub const ACTIONS: usize = 7;
 
+/// The channels of the synthetic stream: the Critterbot's first 53, the nexting experiment's
+/// (thesis Table 5.1).
+static NEXTING_CHANNELS: std::sync::LazyLock<Vec<String>> = std::sync::LazyLock::new(|| {
+    critterbot_legend()
+        .names()
+        .take(53)
+        .map(String::from)
+        .collect()
+});
+
 /// A synthetic nexting stream of `len` ticks.
 pub fn nexting_stream(seed: u64, len: usize) -> Result<(FeatureFunction, Vec<Tick>), HordeError> {
-    let channels: Vec<ChannelRange> = features::CRITTERBOT_CHANNELS
+    let channels: Vec<ChannelRange> = NEXTING_CHANNELS
         .iter()
-        .map(|c| ChannelRange::new(*c, 0.0, 1.0))
+        .map(|c| ChannelRange::new(c.as_str(), 0.0, 1.0))
         .collect();
     let tiles = features::critterbot_nexting().build(&channels, &[])?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -106,10 +117,7 @@ pub fn nexting_questions(
     let mut k = 0;
     while out.len() < demons {
         let (name, cumulant) = if k < channels {
-            (
-                features::CRITTERBOT_CHANNELS[k].to_owned(),
-                Cumulant::Channel(k),
-            )
+            (NEXTING_CHANNELS[k].clone(), Cumulant::Channel(k))
         } else {
             // Random non-bias features (the bias is the last feature of the preset).
             let j = rng.random_range(0..n - 1);
@@ -158,7 +166,7 @@ pub fn gibbs_questions(
         })
         .collect();
     let gammas = [0.0, 0.5, 0.8, 0.95];
-    let sensors = features::CRITTERBOT_CHANNELS.len();
+    let sensors = NEXTING_CHANNELS.len();
     assert!(
         demons <= policies * sensors * gammas.len(),
         "not that many distinct demons"
@@ -173,7 +181,7 @@ pub fn gibbs_questions(
         );
         if seen.insert((p, c, g)) {
             out.push((
-                format!("π{p} {} γ={}", features::CRITTERBOT_CHANNELS[c], gammas[g]),
+                format!("π{p} {} γ={}", NEXTING_CHANNELS[c], gammas[g]),
                 Question {
                     cumulant: Cumulant::Channel(c),
                     termination: Termination::constant(gammas[g]).expect("valid γ"),
@@ -190,7 +198,7 @@ pub fn gibbs_questions(
 /// sensors of the preset's 53 without the stall flag and the previous wheel commands, repeated
 /// (with the next 5 actions' policies) beyond 735.
 pub fn off_policy_many_questions(demons: usize) -> Vec<(String, Question, bool)> {
-    let sensors: Vec<usize> = features::CRITTERBOT_CHANNELS
+    let sensors: Vec<usize> = NEXTING_CHANNELS
         .iter()
         .enumerate()
         .filter(|(_, c)| !(c.starts_with("LastMotorRequest") || **c == "OverheatingFlag"))
@@ -206,11 +214,7 @@ pub fn off_policy_many_questions(demons: usize) -> Vec<(String, Question, bool)>
                         break 'all;
                     }
                     out.push((
-                        format!(
-                            "a{action}:{}@{gamma} #{}",
-                            features::CRITTERBOT_CHANNELS[c],
-                            out.len()
-                        ),
+                        format!("a{action}:{}@{gamma} #{}", NEXTING_CHANNELS[c], out.len()),
                         Question {
                             cumulant: Cumulant::Channel(c),
                             termination: Termination::constant(gamma).expect("valid γ"),
@@ -282,7 +286,7 @@ impl BenchHorde {
                 let mut set = FastHorde::new(n, ACTIONS);
                 for (name, q, rupee) in questions {
                     if rupee {
-                        set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
+                        set.add_with_rupee(name, q, &params, RupeeKind::Vec, alpha_hat, beta_0)?;
                     } else {
                         set.add(name, q, LearnerKind::Gtd, &params)?;
                     }
@@ -331,11 +335,12 @@ impl BenchHorde {
             Implementation::Fast => {
                 let mut set = FastHorde::new(n, ACTIONS);
                 for (name, q) in questions {
-                    if scalar {
-                        set.add_with_rupee_scalar(name, q, &params, alpha_hat, beta_0)?;
+                    let rupee = if scalar {
+                        RupeeKind::Scalar
                     } else {
-                        set.add_with_rupee(name, q, &params, alpha_hat, beta_0)?;
-                    }
+                        RupeeKind::Vec
+                    };
+                    set.add_with_rupee(name, q, &params, rupee, alpha_hat, beta_0)?;
                 }
                 BenchHorde::Fast(Box::new(set))
             }
@@ -349,7 +354,7 @@ impl BenchHorde {
         n: usize,
     ) -> Result<Self, HordeError> {
         let params = nexting_params();
-        let questions = nexting_questions(demons, n, features::CRITTERBOT_CHANNELS.len(), 7);
+        let questions = nexting_questions(demons, n, NEXTING_CHANNELS.len(), 7);
         Ok(match implementation {
             Implementation::Reference => {
                 let mut set = DemonSet::new(n, 7);

@@ -330,10 +330,10 @@ fn list(what: Option<&str>) -> Result<ExitCode> {
         println!("feature presets:");
         for name in features::PRESETS {
             let spec = features::preset(name).expect("listed presets exist");
-            // The sizes do not depend on the ranges; any valid ones will do here.
-            let channels: Vec<ChannelRange> = features::CRITTERBOT_CHANNELS
-                .iter()
-                .map(|c| ChannelRange::new(*c, 0.0, 1.0))
+            // The presets read the Critterbot's channels; the sizes do not depend on the ranges.
+            let channels: Vec<ChannelRange> = critterbot_legend()
+                .names()
+                .map(|c| ChannelRange::new(c, 0.0, 1.0))
                 .collect();
             let f = spec.build(&channels, &[])?;
             let active = f

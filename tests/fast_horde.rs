@@ -7,7 +7,7 @@
 use horde_twin::horde::fast::FastHorde;
 use horde_twin::horde::{
     Cumulant, DemonId, DemonSet, DemonStatus, Expression, LearnerKind, LearnerParams, Question,
-    SparseVec, Step, StepSize, Termination,
+    RupeeKind, SparseVec, Step, StepSize, Termination,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -164,6 +164,85 @@ impl Agreement {
     }
 }
 
+/// `len` behaviour actions drawn uniformly from `n_actions`.
+fn random_actions(rng: &mut ChaCha8Rng, len: usize, n_actions: usize) -> Vec<usize> {
+    (0..len).map(|_| rng.random_range(0..n_actions)).collect()
+}
+
+/// A Gibbs target policy over `n_actions` with 50 random parameters in [−1, 1) (fewer where an
+/// index repeats).
+fn random_gibbs(rng: &mut ChaCha8Rng, n_actions: usize) -> horde_twin::horde::TargetPolicy {
+    use horde_twin::horde::{GibbsPolicy, TargetPolicy};
+    let mut theta: Vec<(usize, f64)> = (0..50)
+        .map(|_| {
+            (
+                rng.random_range(0..N * n_actions),
+                rng.random_range(-1.0..1.0),
+            )
+        })
+        .collect();
+    theta.sort_by_key(|p| p.0);
+    theta.dedup_by_key(|p| p.0);
+    TargetPolicy::Gibbs(GibbsPolicy {
+        theta: SparseVec::from_pairs(N * n_actions, theta).unwrap(),
+    })
+}
+
+/// The [`questions`] on the target policies `policies` in turn, with gradient-TD parameters
+/// (`α_h = α/10`), and each one's `α₀`.
+fn off_policy_questions(
+    policies: &[horde_twin::horde::TargetPolicy],
+) -> Vec<(String, Question, LearnerParams, f64)> {
+    questions()
+        .into_iter()
+        .enumerate()
+        .map(|(k, (name, q, lambda, alpha_0))| {
+            let q = Question {
+                policy: policies[k % policies.len()].clone(),
+                ..q
+            };
+            let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda)
+                .with_alpha_h(StepSize::PerActiveFeature(alpha_0 / 10.0));
+            (name, q, params, alpha_0)
+        })
+        .collect()
+}
+
+/// Steps both Hordes through `ticks` taking `actions` (μ uniform over `n_actions`), and returns
+/// the agreement of their predictions and, from tick 100 on, of their RUPEE estimates compared
+/// as MSPBE estimates (RUPEE²: the square root amplifies any rounding without bound where the
+/// estimate nears zero).
+fn run_off_policy(
+    fast: &mut FastHorde,
+    reference: &mut DemonSet,
+    ticks: &[Tick],
+    actions: &[usize],
+    n_actions: usize,
+) -> (Agreement, Agreement) {
+    let (mut agreement, mut rupee) = (Agreement::default(), Agreement::default());
+    for (t, w) in ticks.windows(2).enumerate() {
+        let s = Step {
+            a_t: actions[t],
+            mu_t: 1.0 / n_actions as f64,
+            ..step(&w[0], &w[1])
+        };
+        fast.step(&s).unwrap();
+        reference.step(&s).unwrap();
+        agreement.record(&fast.predictions(), &reference.predictions());
+        if t > 100 {
+            let squares = |r: Option<f64>| r.map_or(0.0, |r| r * r);
+            let f: Vec<f64> = (0..fast.len())
+                .map(|k| squares(fast.rupee(DemonId(k))))
+                .collect();
+            let r: Vec<f64> = (0..fast.len())
+                .map(|k| squares(reference.demon(DemonId(k)).rupee()))
+                .collect();
+            rupee.record(&f, &r);
+        }
+    }
+    (agreement, rupee)
+}
+
 /// Asserts that neither Horde has a diverged demon.
 fn assert_none_diverged(fast: &FastHorde, reference: &DemonSet) {
     let diverged: Vec<_> = reference
@@ -275,31 +354,17 @@ fn a_diverging_fast_demon_is_frozen_and_reported() {
     let mut ticks = stream(14, 400);
     ticks[200].obs[1] = f64::NAN;
     let mut fast = FastHorde::new(N, 1);
-    let q = |c| Question::on_policy(Cumulant::Channel(c), Termination::constant(0.9).unwrap());
-    let light = fast
-        .add(
-            "light",
-            q(0),
-            LearnerKind::Td,
-            &LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9),
-        )
-        .unwrap();
-    let ir = fast
-        .add(
-            "ir",
-            q(1),
-            LearnerKind::Td,
-            &LearnerParams::new(StepSize::PerActiveFeature(0.1), 0.9),
-        )
-        .unwrap();
-    let wild = fast
-        .add(
-            "wild",
-            q(0),
-            LearnerKind::Td,
-            &LearnerParams::new(StepSize::Constant(10.0), 0.9),
-        )
-        .unwrap();
+    let mut add = |name, channel, alpha| {
+        let q = Question::on_policy(
+            Cumulant::Channel(channel),
+            Termination::constant(0.9).unwrap(),
+        );
+        let params = LearnerParams::new(alpha, 0.9);
+        fast.add(name, q, LearnerKind::Td, &params).unwrap()
+    };
+    let light = add("light", 0, StepSize::PerActiveFeature(0.1));
+    let ir = add("ir", 1, StepSize::PerActiveFeature(0.1));
+    let wild = add("wild", 0, StepSize::Constant(10.0));
     for w in ticks.windows(2) {
         fast.step(&step(&w[0], &w[1])).unwrap();
     }
@@ -338,25 +403,12 @@ fn the_fast_path_refuses_what_it_cannot_do_and_a_broken_stream() {
 /// and soft terminations, half of them monitored by RUPEE_vec.
 #[test]
 fn fast_gtd_and_rupee_match_the_reference_learners() {
-    use horde_twin::horde::{GibbsPolicy, RupeeVec, TargetPolicy};
+    use horde_twin::horde::{RupeeVec, TargetPolicy};
     const ACTIONS: usize = 3;
     let ticks = stream(21, 4000);
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let actions: Vec<usize> = (0..ticks.len())
-        .map(|_| rng.random_range(0..ACTIONS))
-        .collect();
-    let mut theta = Vec::new();
-    for _ in 0..50 {
-        theta.push((
-            rng.random_range(0..N * ACTIONS),
-            rng.random_range(-1.0..1.0),
-        ));
-    }
-    theta.sort_by_key(|p| p.0);
-    theta.dedup_by_key(|p| p.0);
-    let gibbs = TargetPolicy::Gibbs(GibbsPolicy {
-        theta: SparseVec::from_pairs(N * ACTIONS, theta).unwrap(),
-    });
+    let actions = random_actions(&mut rng, ticks.len(), ACTIONS);
+    let gibbs = random_gibbs(&mut rng, ACTIONS);
     let policies = [
         TargetPolicy::Behaviour,
         TargetPolicy::Constant(0),
@@ -366,15 +418,19 @@ fn fast_gtd_and_rupee_match_the_reference_learners() {
     let mut fast = FastHorde::new(N, ACTIONS);
     let mut reference = DemonSet::new(N, ACTIONS);
     let mut monitored = Vec::new();
-    for (k, (name, q, lambda, alpha_0)) in questions().into_iter().enumerate() {
-        let policy = policies[k % policies.len()].clone();
-        let q = Question { policy, ..q };
-        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda)
-            .with_alpha_h(StepSize::PerActiveFeature(alpha_0 / 10.0));
+    let questions = off_policy_questions(&policies);
+    for (k, (name, q, params, alpha_0)) in questions.into_iter().enumerate() {
         if k % 2 == 0 {
             let (alpha_hat, beta_0) = (StepSize::PerActiveFeature(5.0 * alpha_0), 0.01);
             let id = fast
-                .add_with_rupee(name.clone(), q.clone(), &params, alpha_hat, beta_0)
+                .add_with_rupee(
+                    name.clone(),
+                    q.clone(),
+                    &params,
+                    RupeeKind::Vec,
+                    alpha_hat,
+                    beta_0,
+                )
                 .unwrap();
             let r = reference.add(name, q, LearnerKind::Gtd, &params).unwrap();
             reference
@@ -387,30 +443,7 @@ fn fast_gtd_and_rupee_match_the_reference_learners() {
             reference.add(name, q, LearnerKind::Gtd, &params).unwrap();
         }
     }
-    let mut agreement = Agreement::default();
-    // RUPEE is compared as an MSPBE estimate (RUPEE²): the square root amplifies any rounding
-    // without bound where the estimate nears zero.
-    let mut rupee = Agreement::default();
-    for (t, w) in ticks.windows(2).enumerate() {
-        let s = Step {
-            a_t: actions[t],
-            mu_t: 1.0 / ACTIONS as f64,
-            ..step(&w[0], &w[1])
-        };
-        fast.step(&s).unwrap();
-        reference.step(&s).unwrap();
-        agreement.record(&fast.predictions(), &reference.predictions());
-        if t > 100 {
-            let squares = |r: Option<f64>| r.map_or(0.0, |r| r * r);
-            let f: Vec<f64> = (0..fast.len())
-                .map(|k| squares(fast.rupee(DemonId(k))))
-                .collect();
-            let r: Vec<f64> = (0..fast.len())
-                .map(|k| squares(reference.demon(DemonId(k)).rupee()))
-                .collect();
-            rupee.record(&f, &r);
-        }
-    }
+    let (agreement, rupee) = run_off_policy(&mut fast, &mut reference, &ticks, &actions, ACTIONS);
     assert_none_diverged(&fast, &reference);
     agreement.check(&format!("{} GTD(λ) demons, 4000 ticks", fast.len()), &fast);
     rupee.check("their RUPEE_vec², ticks 100 on", &fast);
@@ -422,71 +455,35 @@ fn fast_gtd_and_rupee_match_the_reference_learners() {
 /// terminations, every one monitored.
 #[test]
 fn fast_rupee_scalar_matches_the_reference() {
-    use horde_twin::horde::{GibbsPolicy, RupeeScalar, TargetPolicy};
+    use horde_twin::horde::{RupeeScalar, TargetPolicy};
     const ACTIONS: usize = 3;
     let ticks = stream(22, 4000);
     let mut rng = ChaCha8Rng::seed_from_u64(6);
-    let actions: Vec<usize> = (0..ticks.len())
-        .map(|_| rng.random_range(0..ACTIONS))
-        .collect();
-    let mut theta: Vec<(usize, f64)> = (0..50)
-        .map(|_| {
-            (
-                rng.random_range(0..N * ACTIONS),
-                rng.random_range(-1.0..1.0),
-            )
-        })
-        .collect();
-    theta.sort_by_key(|p| p.0);
-    theta.dedup_by_key(|p| p.0);
-    let policies = [
-        TargetPolicy::Constant(1),
-        TargetPolicy::Gibbs(GibbsPolicy {
-            theta: SparseVec::from_pairs(N * ACTIONS, theta).unwrap(),
-        }),
-        TargetPolicy::Behaviour,
-    ];
+    let actions = random_actions(&mut rng, ticks.len(), ACTIONS);
+    let gibbs = random_gibbs(&mut rng, ACTIONS);
+    let policies = [TargetPolicy::Constant(1), gibbs, TargetPolicy::Behaviour];
     let mut fast = FastHorde::new(N, ACTIONS);
     let mut reference = DemonSet::new(N, ACTIONS);
-    for (k, (name, q, lambda, alpha_0)) in questions().into_iter().enumerate() {
-        let q = Question {
-            policy: policies[k % policies.len()].clone(),
-            ..q
-        };
-        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda)
-            .with_alpha_h(StepSize::PerActiveFeature(alpha_0 / 10.0));
+    let questions = off_policy_questions(&policies);
+    for (k, (name, q, params, alpha_0)) in questions.into_iter().enumerate() {
         // β₀ = 1 on some: the first average takes its sample whole every tick.
         let beta_0 = if k % 5 == 4 { 1.0 } else { 0.01 };
         let alpha_hat = StepSize::PerActiveFeature(5.0 * alpha_0);
-        fast.add_with_rupee_scalar(name.clone(), q.clone(), &params, alpha_hat, beta_0)
-            .unwrap();
+        fast.add_with_rupee(
+            name.clone(),
+            q.clone(),
+            &params,
+            RupeeKind::Scalar,
+            alpha_hat,
+            beta_0,
+        )
+        .unwrap();
         let r = reference.add(name, q, LearnerKind::Gtd, &params).unwrap();
         reference
             .monitor_rupee_scalar(r, RupeeScalar::new(N, alpha_hat, beta_0).unwrap())
             .unwrap();
     }
-    let mut agreement = Agreement::default();
-    let mut rupee = Agreement::default();
-    for (t, w) in ticks.windows(2).enumerate() {
-        let s = Step {
-            a_t: actions[t],
-            mu_t: 1.0 / ACTIONS as f64,
-            ..step(&w[0], &w[1])
-        };
-        fast.step(&s).unwrap();
-        reference.step(&s).unwrap();
-        agreement.record(&fast.predictions(), &reference.predictions());
-        if t > 100 {
-            let squares = |r: Option<f64>| r.map_or(0.0, |r| r * r);
-            let f: Vec<f64> = (0..fast.len())
-                .map(|k| squares(fast.rupee(DemonId(k))))
-                .collect();
-            let r: Vec<f64> = (0..fast.len())
-                .map(|k| squares(reference.demon(DemonId(k)).rupee()))
-                .collect();
-            rupee.record(&f, &r);
-        }
-    }
+    let (agreement, rupee) = run_off_policy(&mut fast, &mut reference, &ticks, &actions, ACTIONS);
     assert_none_diverged(&fast, &reference);
     agreement.check(&format!("{} GTD(λ) demons, 4000 ticks", fast.len()), &fast);
     rupee.check("their RUPEE_scalar², ticks 100 on", &fast);
@@ -497,7 +494,7 @@ fn fast_rupee_scalar_matches_the_reference() {
 /// is taken, so the trace restarts often) and a Gibbs target, with event and soft terminations.
 #[test]
 fn fast_gq_matches_the_reference_learners() {
-    use horde_twin::horde::{GibbsPolicy, TargetPolicy};
+    use horde_twin::horde::TargetPolicy;
     const ACTIONS: usize = 3;
     let ticks = stream(31, 3000);
     let mut rng = ChaCha8Rng::seed_from_u64(6);
@@ -519,28 +516,11 @@ fn fast_gq_matches_the_reference_learners() {
         });
         actions.push(a);
     }
-    let mut theta = Vec::new();
-    for _ in 0..50 {
-        theta.push((
-            rng.random_range(0..N * ACTIONS),
-            rng.random_range(-1.0..1.0),
-        ));
-    }
-    theta.sort_by_key(|p| p.0);
-    theta.dedup_by_key(|p| p.0);
-    let gibbs = TargetPolicy::Gibbs(GibbsPolicy {
-        theta: SparseVec::from_pairs(N * ACTIONS, theta).unwrap(),
-    });
+    let gibbs = random_gibbs(&mut rng, ACTIONS);
     let policies = [TargetPolicy::Constant(0), TargetPolicy::Constant(2), gibbs];
     let mut fast = FastHorde::new(N, ACTIONS);
     let mut reference = DemonSet::new(N, ACTIONS);
-    for (k, (name, q, lambda, alpha_0)) in questions().into_iter().enumerate() {
-        let q = Question {
-            policy: policies[k % policies.len()].clone(),
-            ..q
-        };
-        let params = LearnerParams::new(StepSize::PerActiveFeature(alpha_0), lambda)
-            .with_alpha_h(StepSize::PerActiveFeature(alpha_0 / 10.0));
+    for (name, q, params, _) in off_policy_questions(&policies) {
         fast.add(name.clone(), q.clone(), LearnerKind::Gq, &params)
             .unwrap();
         reference.add(name, q, LearnerKind::Gq, &params).unwrap();
@@ -668,8 +648,15 @@ fn rupee_with_large_beta_0_matches_the_reference() {
         let alpha_hat = StepSize::PerActiveFeature(0.1);
         let name = format!("β₀ = {beta_0}");
         ids.push(
-            fast.add_with_rupee(name.clone(), q.clone(), &p, alpha_hat, beta_0)
-                .unwrap(),
+            fast.add_with_rupee(
+                name.clone(),
+                q.clone(),
+                &p,
+                RupeeKind::Vec,
+                alpha_hat,
+                beta_0,
+            )
+            .unwrap(),
         );
         let r = reference.add(name, q, LearnerKind::Gtd, &p).unwrap();
         reference

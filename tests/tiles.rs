@@ -2,10 +2,15 @@
 
 use horde_twin::horde::SparseVec;
 use horde_twin::horde::features::{
-    CRITTERBOT_CHANNELS, ChannelRange, FeatureFunction, FeatureSpec, TilingGroup,
-    critterbot_nexting,
+    ChannelRange, FeatureFunction, FeatureSpec, TilingGroup, critterbot_nexting,
 };
+use horde_twin::robot::critterbot_legend;
 use proptest::prelude::*;
+
+/// The names of the Critterbot's channels, as its legend gives them.
+fn critterbot_names() -> Vec<String> {
+    critterbot_legend().names().map(String::from).collect()
+}
 
 /// A random legend: 1–5 channels with ranges of widths from 10⁻³ to 10³ anywhere in ±100.
 fn legend() -> impl Strategy<Value = Vec<ChannelRange>> {
@@ -208,20 +213,20 @@ proptest! {
         prop_assert_eq!(encode(&f, &far_below), encode(&f, &minima));
     }
 
-    /// The nexting preset over the 53 Critterbot channels, with any ranges and any readings
+    /// The nexting preset over the Critterbot's 56 channels, with any ranges and any readings
     /// (in range or not): n = 6065 with exactly 457 active features.
     #[test]
     fn nexting_preset_has_457_active_of_6065(
-        ranges in prop::collection::vec((-1e4f64..1e4, -3.0f64..4.0), 53),
+        ranges in prop::collection::vec((-1e4f64..1e4, -3.0f64..4.0), 56),
         fractions in prop::collection::vec(
             prop_oneof![4 => -0.5f64..1.5, 1 => Just(1.0), 1 => -1e8f64..1e8],
-            53,
+            56,
         ),
     ) {
-        let legend: Vec<ChannelRange> = CRITTERBOT_CHANNELS
-            .iter()
+        let legend: Vec<ChannelRange> = critterbot_names()
+            .into_iter()
             .zip(&ranges)
-            .map(|(&name, &(min, log_width))| {
+            .map(|(name, &(min, log_width))| {
                 ChannelRange::new(name, min, min + 10f64.powf(log_width))
             })
             .collect();
@@ -240,16 +245,29 @@ proptest! {
 /// The preset finds its channels by name, wherever they sit in the robot's legend.
 #[test]
 fn nexting_preset_resolves_names_in_any_order() {
-    let mut names: Vec<&str> = CRITTERBOT_CHANNELS.to_vec();
+    let mut names = critterbot_names();
     names.reverse();
-    names.insert(7, "Microphone");
+    names.insert(7, "Microphone".to_owned());
     let legend: Vec<ChannelRange> = names
         .iter()
-        .map(|&n| ChannelRange::new(n, 0.0, 100.0))
+        .map(|n| ChannelRange::new(n.as_str(), 0.0, 100.0))
         .collect();
     let f = critterbot_nexting().build(&legend, &[]).unwrap();
     let mut readings = vec![50.0; legend.len()];
     readings[7] = f64::NAN; // not read by the preset
     let x = encode(&f, &readings);
     assert_eq!((x.len(), x.nnz()), (6065, 457));
+}
+
+/// Every channel the nexting preset reads is one of the Critterbot's; of the legend's first 53
+/// (the nexting experiment's, thesis Table 5.1) only `Thermal4`–`Thermal7` are not tile-coded.
+#[test]
+fn nexting_preset_reads_the_critterbots_channels() {
+    let names = critterbot_names();
+    let mut unused: Vec<&str> = names[..53].iter().map(String::as_str).collect();
+    for name in critterbot_nexting().groups.iter().flat_map(|g| &g.inputs) {
+        assert!(names.contains(name), "{name}");
+        unused.retain(|c| c != name);
+    }
+    assert_eq!(unused, ["Thermal4", "Thermal5", "Thermal6", "Thermal7"]);
 }

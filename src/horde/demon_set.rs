@@ -167,19 +167,11 @@ pub struct DemonSet {
     episode_start: bool,
 }
 
-const _: () = {
-    const fn send_sync<T: Send + Sync>() {}
-    send_sync::<DemonSet>();
-};
-
 impl DemonSet {
     /// An empty set over `n_state` state features and `n_actions` discrete actions.
     pub fn new(n_state: usize, n_actions: usize) -> Self {
         Self {
-            layout: StateActionLayout {
-                n_state,
-                n_actions: n_actions.max(1),
-            },
+            layout: StateActionLayout::new(n_state, n_actions),
             demons: Vec::new(),
             by_name: HashMap::new(),
             referenced: Vec::new(),

@@ -25,7 +25,7 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-use super::measures::UnbiasedEma;
+use super::monitors::UnbiasedEma;
 use super::{HordeError, SparseVec};
 
 /// The returns `G_t = Z_{t+1} + γ_{t+1} G_{t+1}` of a log, backwards, with `G = 0` beyond the end

@@ -11,7 +11,16 @@ use super::demon_set::check_demon;
 use super::fast::FastHorde;
 use super::{
     Cumulant, DemonId, DemonSet, DemonStatus, HordeError, LearnerKind, LearnerParams, Question,
-    RupeeScalar, RupeeVec, SparseVec, StateActionLayout, Step, StepSize, TargetPolicy, Ude,
+    RupeeKind, RupeeScalar, RupeeVec, SparseVec, StateActionLayout, Step, StepSize, TargetPolicy,
+    Ude,
+};
+
+// The Horde and the two sets it places demons in are shared across rayon's threads.
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<Horde>();
+    send_sync::<DemonSet>();
+    send_sync::<FastHorde>();
 };
 
 /// A demon as added, before placement.
@@ -21,10 +30,8 @@ struct Spec {
     question: Question,
     kind: LearnerKind,
     params: LearnerParams,
-    rupee: Option<(StepSize, f64)>,
+    rupee: Option<(RupeeKind, StepSize, f64)>,
     ude: Option<(f64, f64)>,
-    /// `rupee` is RUPEE_scalar rather than RUPEE_vec.
-    rupee_scalar: bool,
 }
 
 /// Where a placed demon lives, by its id there.
@@ -54,10 +61,7 @@ impl Horde {
     /// An empty Horde over `n_state` features and `n_actions` actions.
     pub fn new(n_state: usize, n_actions: usize) -> Self {
         Self {
-            layout: StateActionLayout {
-                n_state,
-                n_actions: n_actions.max(1),
-            },
+            layout: StateActionLayout::new(n_state, n_actions),
             specs: Vec::new(),
             by_name: HashMap::new(),
             places: Vec::new(),
@@ -124,7 +128,6 @@ impl Horde {
             params: *params,
             rupee: None,
             ude: None,
-            rupee_scalar: false,
         });
         Ok(id)
     }
@@ -158,8 +161,7 @@ impl Horde {
         beta_0: f64,
     ) -> Result<(), HordeError> {
         RupeeVec::new(0, alpha_hat, beta_0)?;
-        self.specs[id.0].rupee = Some((alpha_hat, beta_0));
-        self.specs[id.0].rupee_scalar = false;
+        self.specs[id.0].rupee = Some((RupeeKind::Vec, alpha_hat, beta_0));
         Ok(())
     }
 
@@ -171,8 +173,7 @@ impl Horde {
         beta_0: f64,
     ) -> Result<(), HordeError> {
         RupeeScalar::new(0, alpha_hat, beta_0)?;
-        self.specs[id.0].rupee = Some((alpha_hat, beta_0));
-        self.specs[id.0].rupee_scalar = true;
+        self.specs[id.0].rupee = Some((RupeeKind::Scalar, alpha_hat, beta_0));
         Ok(())
     }
 
@@ -212,19 +213,11 @@ impl Horde {
                 && (!self.gaps || s.kind == LearnerKind::Gtd);
             if fast_ok {
                 let id = match s.rupee {
-                    Some((alpha_hat, beta_0)) if s.rupee_scalar => {
-                        self.fast.add_with_rupee_scalar(
-                            s.name.clone(),
-                            s.question.clone(),
-                            &s.params,
-                            alpha_hat,
-                            beta_0,
-                        )?
-                    }
-                    Some((alpha_hat, beta_0)) => self.fast.add_with_rupee(
+                    Some((rupee, alpha_hat, beta_0)) => self.fast.add_with_rupee(
                         s.name.clone(),
                         s.question.clone(),
                         &s.params,
+                        rupee,
                         alpha_hat,
                         beta_0,
                     )?,
@@ -250,10 +243,10 @@ impl Horde {
                 .add(s.name.clone(), question, s.kind, &s.params)?;
             let n = self.reference.demon(id).learner().weights().len();
             match s.rupee {
-                Some((alpha_hat, beta_0)) if s.rupee_scalar => self
+                Some((RupeeKind::Scalar, alpha_hat, beta_0)) => self
                     .reference
                     .monitor_rupee_scalar(id, RupeeScalar::new(n, alpha_hat, beta_0)?)?,
-                Some((alpha_hat, beta_0)) => self
+                Some((RupeeKind::Vec, alpha_hat, beta_0)) => self
                     .reference
                     .monitor_rupee(id, RupeeVec::new(n, alpha_hat, beta_0)?)?,
                 None => {}

@@ -9,7 +9,9 @@
 mod demon_set;
 mod error;
 mod expr;
-mod hybrid;
+// The file is named for the type it holds, `Horde`.
+#[allow(clippy::module_inception)]
+mod horde;
 mod question;
 mod sparse;
 
@@ -18,14 +20,14 @@ pub mod fast;
 pub mod features;
 pub mod learners;
 pub mod mdp;
-pub mod measures;
+pub mod monitors;
 
 pub use demon_set::{Demon, DemonSet, DemonStatus, Fault, Step};
 pub use error::HordeError;
 pub use expr::Expression;
-pub use hybrid::Horde;
+pub use horde::Horde;
 pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
-pub use measures::{RupeeScalar, RupeeVec, Ude, UnbiasedEma};
+pub use monitors::{RupeeKind, RupeeScalar, RupeeVec, Ude, UnbiasedEma};
 pub use question::{
     Cumulant, DemonId, GibbsPolicy, Question, Signals, StateActionLayout, TargetPolicy,
     Termination, softmax,

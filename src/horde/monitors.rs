@@ -1,4 +1,4 @@
-//! Online measures of learning progress and of surprise (SPEC §3; thesis §8.2, §9.1).
+//! Online monitors of learning progress and of surprise (thesis §8.2, §9.1): RUPEE and UDE.
 //!
 //! Every moving average here is the *unbiased* exponential moving average of thesis §8.2:
 //! ```text
@@ -56,6 +56,14 @@ fn base_value(step: StepSize) -> f64 {
     }
 }
 
+/// Which RUPEE estimate monitors a GTD(λ) demon: RUPEE_vec (thesis eq. 8.1, [`RupeeVec`]) or
+/// RUPEE_scalar (eq. 8.2, [`RupeeScalar`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RupeeKind {
+    Vec,
+    Scalar,
+}
+
 /// The unbiased exponential moving average of thesis §8.2 (SPEC §3), on scalars.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UnbiasedEma {
@@ -101,7 +109,7 @@ impl UnbiasedEma {
     }
 }
 
-/// The LMS estimate `ĥ ≈ E_μ[xxᵀ]⁻¹ E_μ[δe]` shared by both RUPEE measures:
+/// The LMS estimate `ĥ ≈ E_μ[xxᵀ]⁻¹ E_μ[δe]` shared by both RUPEE monitors:
 /// `ĥ ← ĥ + α_ĥ (δ e − (ĥᵀx) x)`.
 #[derive(Clone, Debug, PartialEq)]
 struct LmsH {
@@ -345,7 +353,7 @@ mod tests {
     fn assert_send_sync<T: Send + Sync + Clone + std::fmt::Debug>() {}
 
     #[test]
-    fn measures_are_plain_data() {
+    fn monitors_are_plain_data() {
         assert_send_sync::<UnbiasedEma>();
         assert_send_sync::<RupeeVec>();
         assert_send_sync::<RupeeScalar>();
@@ -412,7 +420,7 @@ mod tests {
     }
 
     /// With a fixed stream `δe = c` on one feature that is always on, ĥ → c and d̄ = c, so both
-    /// RUPEE measures tend to `|c|`.
+    /// RUPEE monitors tend to `|c|`.
     #[test]
     fn rupee_estimates_a_stationary_projected_error() {
         let x = SparseVec::binary(2, [0]).unwrap();

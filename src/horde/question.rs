@@ -155,6 +155,15 @@ pub struct StateActionLayout {
 }
 
 impl StateActionLayout {
+    /// `n_state` state features in each of `n_actions` blocks (at least one: a stream without
+    /// actions still has the one block of its state features).
+    pub fn new(n_state: usize, n_actions: usize) -> Self {
+        Self {
+            n_state,
+            n_actions: n_actions.max(1),
+        }
+    }
+
     /// Number of state-action features.
     pub fn n(&self) -> usize {
         self.n_state * self.n_actions

@@ -1,12 +1,12 @@
 //! The RLAI Critterbot as the learner sees it (thesis §3.3, §5.3, §6.3; SPEC §5): the legend of
 //! its 56 channels, read every 10 ms, and the discrete action sets of the experiments.
 //!
-//! The first 53 channels are the nexting experiment's (thesis Table 5.1), named and ordered as
-//! `horde::features::CRITTERBOT_CHANNELS`; then the three power channels the robot also reports
-//! (`BusVoltage`, `PowerSource`, `ChargeState`). Names follow RLPark's Critterbot plugin
-//! (`IRDistance`, `IRLight`, `Light`, `Thermal`, …). Ranges are what each sensor is specified to
-//! report; the thesis gives few numbers, so where it is silent the range is this crate's choice,
-//! and the comment says so.
+//! The first 53 channels are the nexting experiment's (thesis Table 5.1), which the
+//! `critterbot-nexting` feature preset reads by name; then the three power channels the robot
+//! also reports (`BusVoltage`, `PowerSource`, `ChargeState`). Names follow RLPark's Critterbot
+//! plugin (`IRDistance`, `IRLight`, `Light`, `Thermal`, …). Ranges are what each sensor is
+//! specified to report; the thesis gives few numbers, so where it is silent the range is this
+//! crate's choice, and the comment says so.
 //!
 //! The wheel layout and sign conventions shared by the commands and the simulator are
 //! [`CRITTERBOT_WHEEL_ANGLES_DEG`]: motor `i`'s omni wheel sits at angle `φᵢ` around the body
@@ -53,8 +53,8 @@ fn ring(count: usize, prefix: &str, spec: impl Fn(String) -> ChannelSpec) -> Vec
     (0..count).map(|i| spec(format!("{prefix}{i}"))).collect()
 }
 
-/// The Critterbot's legend: 56 channels every 10 ms. The first 53 are `CRITTERBOT_CHANNELS` in
-/// that order.
+/// The Critterbot's legend: 56 channels every 10 ms. The first 53 are the nexting experiment's
+/// (thesis Table 5.1).
 pub fn critterbot_legend() -> Legend {
     let mut c = Vec::with_capacity(56);
     // IR reflectance distance ×10 around the body: raw 8-bit readings, larger when nearer; the

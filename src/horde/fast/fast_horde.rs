@@ -6,12 +6,13 @@ use rayon::prelude::*;
 
 use super::Kernel;
 use super::gq::{GqDemon, GqGroup, GqKey};
+use super::group::Schedule;
 use super::gtd::{GtdDemon, GtdGroup, GtdKey};
 use super::td::TdGroup;
 use crate::horde::demon_set::{channels_needed, check_demon};
 use crate::horde::{
-    DemonId, DemonStatus, HordeError, LearnerKind, LearnerParams, Question, RupeeVec, Signals,
-    SparseVec, SparseVecRef, StateActionLayout, Step, StepSize, TargetPolicy,
+    DemonId, DemonStatus, HordeError, LearnerKind, LearnerParams, Question, RupeeKind, RupeeVec,
+    Signals, SparseVec, SparseVecRef, StateActionLayout, Step, StepSize, TargetPolicy,
 };
 
 /// Where a demon lives.
@@ -60,19 +61,11 @@ pub struct FastHorde {
     channels_needed: usize,
 }
 
-const _: () = {
-    const fn send_sync<T: Send + Sync>() {}
-    send_sync::<FastHorde>();
-};
-
 impl FastHorde {
     /// An empty fast Horde over `n_state` features and `n_actions` actions.
     pub fn new(n_state: usize, n_actions: usize) -> Self {
         Self {
-            layout: StateActionLayout {
-                n_state,
-                n_actions: n_actions.max(1),
-            },
+            layout: StateActionLayout::new(n_state, n_actions),
             td: Vec::new(),
             gtd: Vec::new(),
             gq: Vec::new(),
@@ -139,48 +132,25 @@ impl FastHorde {
         kind: LearnerKind,
         params: &LearnerParams,
     ) -> Result<DemonId, HordeError> {
-        self.add_monitored(name, question, kind, params, None, false)
+        self.add_monitored(name, question, kind, params, None)
     }
 
-    /// Adds a GTD(λ) demon monitored by RUPEE_scalar (thesis eq. 8.2) with LMS step size
-    /// `alpha_hat` and averaging constant `beta_0`, as [`RupeeScalar`](crate::horde::RupeeScalar)
-    /// computes it.
-    pub fn add_with_rupee_scalar(
-        &mut self,
-        name: impl Into<String>,
-        question: Question,
-        params: &LearnerParams,
-        alpha_hat: StepSize,
-        beta_0: f64,
-    ) -> Result<DemonId, HordeError> {
-        self.add_gtd_with_rupee(name, question, params, (alpha_hat, beta_0), true)
-    }
-
-    /// Adds a GTD(λ) demon monitored by RUPEE_vec with LMS step size `alpha_hat` and averaging
-    /// constant `beta_0` (demons share an EMA weight, so `beta_0` joins the trace-sharing key).
+    /// Adds a GTD(λ) demon monitored by RUPEE_vec or RUPEE_scalar (thesis eq. 8.1, 8.2) with
+    /// LMS step size `alpha_hat` and averaging constant `beta_0`, as [`RupeeVec`] and
+    /// [`RupeeScalar`](crate::horde::RupeeScalar) compute them (demons share an EMA weight, so
+    /// `beta_0` joins the trace-sharing key).
     pub fn add_with_rupee(
         &mut self,
         name: impl Into<String>,
         question: Question,
         params: &LearnerParams,
+        rupee: RupeeKind,
         alpha_hat: StepSize,
         beta_0: f64,
     ) -> Result<DemonId, HordeError> {
-        self.add_gtd_with_rupee(name, question, params, (alpha_hat, beta_0), false)
-    }
-
-    /// A GTD(λ) demon with RUPEE_scalar (`scalar`) or RUPEE_vec, its parameters checked first.
-    fn add_gtd_with_rupee(
-        &mut self,
-        name: impl Into<String>,
-        question: Question,
-        params: &LearnerParams,
-        (alpha_hat, beta_0): (StepSize, f64),
-        scalar: bool,
-    ) -> Result<DemonId, HordeError> {
         RupeeVec::new(0, alpha_hat, beta_0)?;
-        let monitor = Some((alpha_hat, beta_0));
-        self.add_monitored(name, question, LearnerKind::Gtd, params, monitor, scalar)
+        let monitor = Some((rupee, alpha_hat, beta_0));
+        self.add_monitored(name, question, LearnerKind::Gtd, params, monitor)
     }
 
     fn add_monitored(
@@ -189,8 +159,7 @@ impl FastHorde {
         question: Question,
         kind: LearnerKind,
         params: &LearnerParams,
-        rupee: Option<(StepSize, f64)>,
-        scalar: bool,
+        rupee: Option<(RupeeKind, StepSize, f64)>,
     ) -> Result<DemonId, HordeError> {
         let name = name.into();
         let invalid = |message: &str| HordeError::InvalidDemon {
@@ -271,8 +240,8 @@ impl FastHorde {
                     termination: question.termination,
                     lambda: checked.lambda(),
                     policy: question.policy,
-                    beta_0: rupee.map(|(_, beta_0)| beta_0),
-                    scalar: rupee.is_some() && scalar,
+                    beta_0: rupee.map(|(_, _, beta_0)| beta_0),
+                    scalar: rupee.is_some_and(|(kind, ..)| kind == RupeeKind::Scalar),
                 };
                 let group = match self.gtd.iter().position(|g| g.key == key) {
                     Some(g) => g,
@@ -287,7 +256,7 @@ impl FastHorde {
                     cumulant: question.cumulant,
                     alpha: checked.alpha(),
                     alpha_h: checked.alpha_h(),
-                    alpha_hat: rupee.map(|(alpha_hat, _)| alpha_hat),
+                    alpha_hat: rupee.map(|(_, alpha_hat, _)| alpha_hat),
                 });
                 Place::Gtd { group, column }
             }
@@ -331,7 +300,12 @@ impl FastHorde {
             features: step.x_t,
             predictions: &[],
         };
-        let (tick, parallel, layout, kernel) = (self.tick, self.parallel, self.layout, self.kernel);
+        let (parallel, layout) = (self.parallel, self.layout);
+        let schedule = Schedule {
+            tick: self.tick,
+            parallel,
+            kernel: self.kernel,
+        };
         // ρ_t, and x̄' where GQ(λ) needs it, once per distinct target policy.
         let probabilities = |p: &TargetPolicy, x: &SparseVec| match p {
             TargetPolicy::Behaviour => None,
@@ -375,30 +349,14 @@ impl FastHorde {
                 .unzip()
         };
         let (gtd_policy, gq_policy) = (&self.gtd_policy, &self.gq_policy);
-        let td = |g: &mut TdGroup| g.tick(step, &signals_tp1, tick, parallel, kernel);
+        let td = |g: &mut TdGroup| g.tick(step, &signals_tp1, &schedule);
         let gtd = |(k, g): (usize, &mut GtdGroup)| {
-            g.tick(
-                step,
-                &signals_tp1,
-                rho[gtd_policy[k]],
-                tick,
-                parallel,
-                kernel,
-            )
+            g.tick(step, &signals_tp1, rho[gtd_policy[k]], &schedule)
         };
         let gq = |(k, g): (usize, &mut GqGroup)| {
             let p = gq_policy[k];
             let x_bar = x_bar[p].as_ref().expect("computed for GQ(λ) policies");
-            g.tick(
-                step,
-                &signals_t,
-                &signals_tp1,
-                rho[p],
-                x_bar,
-                tick,
-                parallel,
-                kernel,
-            )
+            g.tick(step, &signals_t, &signals_tp1, rho[p], x_bar, &schedule)
         };
         if parallel {
             self.td.par_iter_mut().for_each(td);
@@ -445,16 +403,12 @@ impl FastHorde {
                     .into(),
             });
         }
-        let parallel = self.parallel;
-        if parallel {
-            self.gtd
-                .par_iter_mut()
-                .for_each(|g| g.restart_at(x_t, parallel));
-        } else {
-            self.gtd
-                .iter_mut()
-                .for_each(|g| g.restart_at(x_t, parallel));
-        }
+        let schedule = Schedule {
+            tick: self.tick,
+            parallel: self.parallel,
+            kernel: self.kernel,
+        };
+        schedule.for_each(&mut self.gtd, |g| g.restart_at(x_t, &schedule));
         match &mut self.last {
             Some((x, obs)) => {
                 x.clone_from(x_t);
@@ -494,9 +448,9 @@ impl FastHorde {
     /// A demon's prediction at the latest observation (NaN once diverged).
     pub fn prediction(&self, id: DemonId) -> f64 {
         match self.slots[id.0].place {
-            Place::Td { group, column } => self.td[group].prediction(column),
-            Place::Gtd { group, column } => self.gtd[group].prediction(column),
-            Place::Gq { group, column } => self.gq[group].prediction(column),
+            Place::Td { group, column } => self.td[group].columns.prediction(column),
+            Place::Gtd { group, column } => self.gtd[group].columns.prediction(column),
+            Place::Gq { group, column } => self.gq[group].columns.prediction(column),
         }
     }
 
@@ -518,9 +472,9 @@ impl FastHorde {
     /// A demon's status.
     pub fn status(&self, id: DemonId) -> &DemonStatus {
         match self.slots[id.0].place {
-            Place::Td { group, column } => self.td[group].status(column),
-            Place::Gtd { group, column } => self.gtd[group].status(column),
-            Place::Gq { group, column } => self.gq[group].status(column),
+            Place::Td { group, column } => self.td[group].columns.status(column),
+            Place::Gtd { group, column } => self.gtd[group].columns.status(column),
+            Place::Gq { group, column } => self.gq[group].columns.status(column),
         }
     }
 
@@ -528,9 +482,9 @@ impl FastHorde {
     /// is frozen from `tick` on and predicts NaN, as a demon that diverged inside.
     pub fn freeze(&mut self, id: DemonId, tick: u64, fault: crate::horde::Fault) {
         match self.slots[id.0].place {
-            Place::Td { group, column } => self.td[group].freeze(column, tick, fault),
-            Place::Gtd { group, column } => self.gtd[group].freeze(column, tick, fault),
-            Place::Gq { group, column } => self.gq[group].freeze(column, tick, fault),
+            Place::Td { group, column } => self.td[group].columns.freeze(column, tick, fault),
+            Place::Gtd { group, column } => self.gtd[group].columns.freeze(column, tick, fault),
+            Place::Gq { group, column } => self.gq[group].columns.freeze(column, tick, fault),
         }
     }
 
@@ -544,9 +498,18 @@ impl FastHorde {
     /// A demon's weights, made explicit (O(n)).
     pub fn weights(&self, id: DemonId) -> Vec<f64> {
         match self.slots[id.0].place {
-            Place::Td { group, column } => self.td[group].weights(column),
-            Place::Gtd { group, column } => self.gtd[group].weights(column),
-            Place::Gq { group, column } => self.gq[group].weights(column),
+            Place::Td { group, column } => {
+                let g = &self.td[group];
+                g.columns.weights(column, &g.trace.e_hat)
+            }
+            Place::Gtd { group, column } => {
+                let g = &self.gtd[group];
+                g.columns.weights(column, &g.trace.e_hat)
+            }
+            Place::Gq { group, column } => {
+                let g = &self.gq[group];
+                g.columns.weights(column, &g.trace.e_hat)
+            }
         }
     }
 

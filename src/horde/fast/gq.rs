@@ -12,12 +12,11 @@
 //! D  rows of x̄':   U −= κ x̄'           (κ = α γ'(1−λ) c r), and the new wᵀx̄' (the prediction)
 //! ```
 
-use rayon::prelude::*;
-
-use super::td::{C_MIN, MAX_TICKS_BETWEEN_FOLDS};
+use super::group::{self, Columns, LazyTrace, Schedule, fold_part};
+use super::td::C_MIN;
 use crate::horde::{
-    Cumulant, DemonStatus, Fault, Signals, SparseVec, StateActionLayout, Step, StepSize,
-    TargetPolicy, Termination,
+    Cumulant, DemonStatus, Signals, SparseVec, StateActionLayout, Step, StepSize, TargetPolicy,
+    Termination,
 };
 
 /// Demons per block at most.
@@ -77,7 +76,7 @@ struct Shared<'a> {
 }
 
 #[derive(Clone, Debug)]
-struct GqBlock {
+pub(super) struct GqBlock {
     width: usize,
     /// Row `j`: the block's `U` then `H`, `width` numbers each.
     rows: Vec<f32>,
@@ -124,14 +123,8 @@ impl GqBlock {
                 let e_hat_j = s.e_hat_old[j];
                 let range = self.row(j);
                 let (u, h) = self.rows[range].split_at_mut(w);
-                for (u, &d) in u.iter_mut().zip(&self.d) {
-                    *u = (f64::from(*u) + e_hat_j * d) as f32;
-                }
-                for ((h, &g), acc) in h.iter_mut().zip(&self.g).zip(r.iter_mut()) {
-                    let value = (f64::from(*h) + e_hat_j * g) as f32;
-                    *h = value;
-                    *acc += e_hat_j * f64::from(value);
-                }
+                fold_part(u, e_hat_j, &self.d, None);
+                fold_part(h, e_hat_j, &self.g, Some(&mut r[..]));
             }
             self.d.fill(0.0);
             self.g.fill(0.0);
@@ -200,12 +193,7 @@ impl GqBlock {
             self.g[i] += a_h;
             kappa_h[i] = alpha_h * hx[i];
             self.r[i] += a_h * s.q - kappa_h[i] * s.ex_a;
-            if !(self.d[i].is_finite() && self.g[i].is_finite()) {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteWeights,
-                };
-            }
+            super::check_finite(&mut self.status[i], s.tick, [self.d[i], self.g[i]]);
         }
         // C: h ← h − α_h (hᵀx_a) x_a on the rows of x_a.
         for (j, x_j) in s.x_a.iter() {
@@ -232,33 +220,24 @@ impl GqBlock {
         }
         self.prediction.copy_from_slice(&prediction[..w]);
         for i in 0..self.demons.len() {
-            if self.status[i] == DemonStatus::Learning
-                && !(self.prediction[i].is_finite()
-                    && self.delta[i].is_finite()
-                    && self.r[i].is_finite())
-            {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteWeights,
-                };
-            }
+            let numbers = [self.prediction[i], self.delta[i], self.r[i]];
+            super::check_finite(&mut self.status[i], s.tick, numbers);
         }
     }
 }
+
+group::demon_block!(GqBlock, width: GQ_BLOCK, rows: rows, predictions: prediction);
 
 /// GQ(λ) demons sharing one state-action trace: same termination, λ and target policy.
 #[derive(Clone, Debug)]
 pub(super) struct GqGroup {
     pub key: GqKey,
     layout: StateActionLayout,
-    blocks: Vec<GqBlock>,
+    pub columns: Columns<GqBlock>,
     pending: Vec<GqDemon>,
-    e_hat: Vec<f64>,
-    c: f64,
+    pub trace: LazyTrace,
+    /// `q = ‖ê‖²`.
     q: f64,
-    support: Vec<u32>,
-    in_support: Vec<bool>,
-    ticks_since_fold: u64,
     started: bool,
     /// Set when the termination failed: every demon of the group is frozen.
     faulted: bool,
@@ -270,14 +249,10 @@ impl GqGroup {
         Self {
             key,
             layout,
-            blocks: Vec::new(),
+            columns: Columns::new(),
             pending: Vec::new(),
-            e_hat: vec![0.0; n],
-            c: 1.0,
+            trace: LazyTrace::new(n),
             q: 0.0,
-            support: Vec::new(),
-            in_support: vec![false; n],
-            ticks_since_fold: 0,
             started: false,
             faulted: false,
         }
@@ -296,12 +271,11 @@ impl GqGroup {
             let mut block = GqBlock::new(n, chunk.len());
             block.demons = chunk.to_vec();
             block.status = vec![DemonStatus::Learning; chunk.len()];
-            self.blocks.push(block);
+            self.columns.blocks.push(block);
         }
     }
 
     /// One tick: `rho_t = π(A_t|S_t)/μ(A_t|S_t)`, `x_bar_tp1 = Σ_a π(a|S_{t+1}) x(S_{t+1}, a)`.
-    #[allow(clippy::too_many_arguments)]
     pub fn tick(
         &mut self,
         step: &Step<'_>,
@@ -309,9 +283,7 @@ impl GqGroup {
         signals_tp1: &Signals<'_>,
         rho_t: f64,
         x_bar_tp1: &SparseVec,
-        tick: u64,
-        parallel: bool,
-        kernel: super::Kernel,
+        schedule: &Schedule,
     ) {
         if self.faulted {
             return;
@@ -324,19 +296,15 @@ impl GqGroup {
         let gamma_t = self.key.termination.gamma(signals_t);
         let gamma_tp1 = self.key.termination.gamma(signals_tp1);
         if let Some(fault) = super::gamma_fault(gamma_t).or(super::gamma_fault(gamma_tp1)) {
-            for b in &mut self.blocks {
-                super::fault_all(&mut b.status, tick, &fault);
-            }
+            self.columns.fault_all(schedule.tick, &fault);
             self.faulted = true;
             return;
         }
-        let c_new = self.c * rho_t * gamma_t * self.key.lambda;
-        self.ticks_since_fold += 1;
+        let c_new = self.trace.c * rho_t * gamma_t * self.key.lambda;
+        let fold_due = self.trace.count_tick();
         let advance = if c_new == 0.0 {
             Advance::Reset
-        } else if !(C_MIN..=1.0 / C_MIN).contains(&c_new)
-            || self.ticks_since_fold >= MAX_TICKS_BETWEEN_FOLDS
-        {
+        } else if !(C_MIN..=1.0 / C_MIN).contains(&c_new) || fold_due {
             Advance::Fold
         } else {
             Advance::Normal
@@ -356,7 +324,7 @@ impl GqGroup {
         let (mut compensation, mut increment) = (Vec::with_capacity(nnz), Vec::with_capacity(nnz));
         let (mut e_old_a, mut e_new_a) = (Vec::with_capacity(nnz), Vec::with_capacity(nnz));
         for (j, x_j) in x_a.iter() {
-            let old = self.e_hat[j];
+            let old = self.trace.e_hat[j];
             let inc = if advance == Advance::Normal {
                 x_j / c
             } else {
@@ -369,7 +337,7 @@ impl GqGroup {
         }
         let e_new = |j: usize| match x_a.indices().binary_search(&(j as u32)) {
             Ok(k) => e_new_a[k],
-            Err(_) => self.e_hat[j] * rescale,
+            Err(_) => self.trace.e_hat[j] * rescale,
         };
         let e_new_bar: Vec<f64> = x_bar_tp1
             .indices()
@@ -387,7 +355,8 @@ impl GqGroup {
                         .sum::<f64>()
             }
             Advance::Fold => {
-                self.support
+                self.trace
+                    .support
                     .iter()
                     .map(|&j| e_new(j as usize).powi(2))
                     .sum::<f64>()
@@ -395,7 +364,7 @@ impl GqGroup {
                         .indices()
                         .iter()
                         .zip(&e_new_a)
-                        .filter(|&(&j, _)| !self.in_support[j as usize])
+                        .filter(|&(&j, _)| !self.trace.in_support(j as usize))
                         .map(|(_, e)| e * e)
                         .sum::<f64>()
             }
@@ -405,10 +374,10 @@ impl GqGroup {
         let shared = Shared {
             x_a: &x_a,
             x_bar_tp1,
-            e_hat_old: &self.e_hat,
+            e_hat_old: &self.trace.e_hat,
             advance,
             rescale,
-            support: &self.support,
+            support: &self.trace.support,
             compensation: &compensation,
             increment: &increment,
             e_old_a: &e_old_a,
@@ -421,93 +390,21 @@ impl GqGroup {
             lambda: self.key.lambda,
             norm_x_a: x_a.l1_norm(),
             signals_tp1: *signals_tp1,
-            tick,
-            kernel,
+            tick: schedule.tick,
+            kernel: schedule.kernel,
         };
-        if parallel {
-            self.blocks.par_iter_mut().for_each(|b| b.tick(&shared));
-        } else {
-            self.blocks.iter_mut().for_each(|b| b.tick(&shared));
-        }
+        schedule.for_each(&mut self.columns.blocks, |b| b.tick(&shared));
         if advance != Advance::Normal {
-            for &j in &self.support {
-                self.e_hat[j as usize] *= rescale;
-                if advance == Advance::Reset {
-                    self.in_support[j as usize] = false;
-                }
-            }
-            if advance == Advance::Reset {
-                self.support.clear();
-            } else {
-                // Exactly-zero traces leave the support (their weights are explicit now).
-                let (e_hat, in_support) = (&self.e_hat, &mut self.in_support);
-                self.support.retain(|&j| {
-                    let keep = e_hat[j as usize] != 0.0;
-                    in_support[j as usize] = keep;
-                    keep
-                });
-            }
-            self.ticks_since_fold = 0;
+            // ê ← 0 on a reset (the support empties), ê ← c_new ê after a fold.
+            self.trace.fold(rescale);
         }
-        for (k, &j) in x_a.indices().iter().enumerate() {
-            self.e_hat[j as usize] = e_new_a[k];
-            if !self.in_support[j as usize] {
-                self.in_support[j as usize] = true;
-                self.support.push(j);
-            }
-        }
-        self.c = c;
+        self.trace.set(&x_a, &e_new_a);
+        self.trace.c = c;
         self.q = q;
     }
 
-    fn locate(&self, column: usize) -> (&GqBlock, usize) {
-        (&self.blocks[column / GQ_BLOCK], column % GQ_BLOCK)
-    }
-
-    pub fn prediction(&self, column: usize) -> f64 {
-        if !self.started {
-            return 0.0;
-        }
-        let (b, i) = self.locate(column);
-        match b.status[i] {
-            DemonStatus::Learning => b.prediction[i],
-            DemonStatus::Diverged { .. } => f64::NAN,
-        }
-    }
-
-    /// Marks a learning column diverged from outside (see [`FastHorde::freeze`](super::FastHorde::freeze)).
-    pub fn freeze(&mut self, column: usize, tick: u64, fault: crate::horde::Fault) {
-        if !self.started {
-            return;
-        }
-        let b = &mut self.blocks[column / GQ_BLOCK];
-        let i = column % GQ_BLOCK;
-        if b.status[i] == DemonStatus::Learning {
-            b.status[i] = DemonStatus::Diverged { tick, fault };
-        }
-    }
-
-    pub fn status(&self, column: usize) -> &DemonStatus {
-        static LEARNING: DemonStatus = DemonStatus::Learning;
-        if !self.started {
-            return &LEARNING;
-        }
-        let (b, i) = self.locate(column);
-        &b.status[i]
-    }
-
-    pub fn weights(&self, column: usize) -> Vec<f64> {
-        if !self.started {
-            return vec![0.0; self.e_hat.len()];
-        }
-        let (b, i) = self.locate(column);
-        (0..self.e_hat.len())
-            .map(|j| f64::from(b.rows[b.row(j)][i]) + self.e_hat[j] * b.d[i])
-            .collect()
-    }
-
     pub fn negate_weights(&mut self) {
-        for b in &mut self.blocks {
+        for b in &mut self.columns.blocks {
             let w = b.width;
             for row in b.rows.chunks_mut(2 * w) {
                 row[..w].iter_mut().for_each(|u| *u = -*u);

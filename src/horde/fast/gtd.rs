@@ -2,11 +2,10 @@
 //! doc of [`super`] for the derivation). RUPEE_scalar keeps `ĥ` lazily as RUPEE_vec does, and
 //! its average of the scalar `ĥᵀ(δe) = δ c (ĥᵀê)` from the running product `êᵀĥ`: no `d̃`.
 
-use rayon::prelude::*;
-
-use super::td::{C_MIN, MAX_TICKS_BETWEEN_FOLDS};
+use super::group::{self, Columns, LazyTrace, Schedule, fold_part};
+use super::td::C_MIN;
 use crate::horde::{
-    Cumulant, DemonStatus, Fault, Signals, SparseVec, Step, StepSize, TargetPolicy, Termination,
+    Cumulant, DemonStatus, Signals, SparseVec, Step, StepSize, TargetPolicy, Termination,
 };
 
 /// Demons per block at most. Blocks are as wide as their group needs, up to this.
@@ -85,7 +84,7 @@ struct Shared<'a> {
 /// `U` (weights), `H` (secondary weights) and, with RUPEE, `Ĥ` and `P` (the lazy `ĥ` and `d̃`),
 /// each `width` numbers, contiguous.
 #[derive(Clone, Debug)]
-struct GtdBlock {
+pub(super) struct GtdBlock {
     width: usize,
     /// Number of vectors per row: 2 without RUPEE, 4 with.
     parts: usize,
@@ -239,12 +238,7 @@ impl GtdBlock {
                 self.kt[i],
                 self.scalar_average[i],
             ];
-            if !coefficients.iter().all(|c| c.is_finite()) {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteWeights,
-                };
-            }
+            super::check_finite(&mut self.status[i], s.tick, coefficients);
         }
         // Pass 3: the sparse part of the h (and ĥ) updates, on the rows of x_t.
         for (j, x_j) in s.x_t.iter() {
@@ -299,11 +293,17 @@ impl GtdBlock {
         let mut h_hat_x = [0.0f64; GTD_BLOCK];
         let mut dx = [0.0f64; GTD_BLOCK];
         for (k, (j, x_j)) in s.x_tp1.iter().enumerate() {
-            let (comp, inc, e_new) = (s.compensation[k], s.increment[k], s.e_hat_new[k]);
-            let e_old = if s.advance == Advance::Normal {
-                s.e_hat[j]
-            } else {
-                0.0
+            let (comp, e_new) = (s.compensation[k], s.e_hat_new[k]);
+            let join = Join {
+                compensation: comp,
+                increment: s.increment[k],
+                e_old: if s.advance == Advance::Normal {
+                    s.e_hat[j]
+                } else {
+                    0.0
+                },
+                e_new,
+                x_j,
             };
             let range = self.row(j);
             let row = &mut self.rows[range];
@@ -314,42 +314,12 @@ impl GtdBlock {
                 *acc += x_j * (f64::from(new) + e_new * d);
             }
             let (h, rest) = rest.split_at_mut(w);
-            join_part(
-                h,
-                &self.g,
-                comp,
-                inc,
-                e_old,
-                e_new,
-                x_j,
-                &mut self.r,
-                &mut hx,
-            );
+            join_part(h, &self.g, join, &mut self.r, &mut hx);
             if h_hat_kept {
                 let (h_hat, p) = rest.split_at_mut(w);
-                join_part(
-                    h_hat,
-                    &self.g_hat,
-                    comp,
-                    inc,
-                    e_old,
-                    e_new,
-                    x_j,
-                    &mut self.rh,
-                    &mut h_hat_x[..],
-                );
+                join_part(h_hat, &self.g_hat, join, &mut self.rh, &mut h_hat_x[..]);
                 if rupee {
-                    join_part(
-                        p,
-                        &self.f,
-                        comp,
-                        inc,
-                        e_old,
-                        e_new,
-                        x_j,
-                        &mut self.ed,
-                        &mut dx,
-                    );
+                    join_part(p, &self.f, join, &mut self.ed, &mut dx);
                 }
             }
         }
@@ -358,51 +328,32 @@ impl GtdBlock {
         self.h_hat_x.copy_from_slice(&h_hat_x[..w]);
         self.dx.copy_from_slice(&dx[..w]);
         for i in 0..self.demons.len() {
-            if self.status[i] == DemonStatus::Learning
-                && !(self.v[i].is_finite() && self.delta[i].is_finite() && self.r[i].is_finite())
-            {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteWeights,
-                };
-            }
+            let numbers = [self.v[i], self.delta[i], self.r[i]];
+            super::check_finite(&mut self.status[i], s.tick, numbers);
         }
     }
 }
 
-/// `stored ← stored + ê_j · coefficient` (making the vector explicit on row `j`), adding
-/// `ê_j · value` to `dot` when given.
-#[inline(always)]
-fn fold_part(stored: &mut [f32], e_hat_j: f64, coefficient: &[f64], dot: Option<&mut [f64]>) {
-    match dot {
-        Some(dot) => {
-            for ((s, &c), acc) in stored.iter_mut().zip(coefficient).zip(dot.iter_mut()) {
-                let value = (f64::from(*s) + e_hat_j * c) as f32;
-                *s = value;
-                *acc += e_hat_j * f64::from(value);
-            }
-        }
-        None => {
-            for (s, &c) in stored.iter_mut().zip(coefficient) {
-                *s = (f64::from(*s) + e_hat_j * c) as f32;
-            }
-        }
-    }
-}
-
-/// Feature `j` joins the trace for one lazily stored vector `y = S + ê G`: the running dot
-/// product `êᵀy` grows by `increment · y_j`, `S_j` is compensated by `−Δ_j G`, and `x_jᵀy` is
-/// accumulated for the next tick.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn join_part(
-    stored: &mut [f32],
-    coefficient: &[f64],
+/// What row `j` of every lazily stored vector needs when feature `j` of `x_{t+1}` joins the
+/// trace: the compensation `Δ_j` (0 after a fold), the increment of `ê_j` in the new frame, `ê_j`
+/// before (in the old frame; 0 after a fold) and after, and `x_j`.
+#[derive(Clone, Copy, Debug)]
+struct Join {
     compensation: f64,
     increment: f64,
     e_old: f64,
     e_new: f64,
     x_j: f64,
+}
+
+/// Feature `j` joins the trace for one lazily stored vector `y = S + ê G`: the running dot
+/// product `êᵀy` grows by `increment · y_j`, `S_j` is compensated by `−Δ_j G`, and `x_jᵀy` is
+/// accumulated for the next tick.
+#[inline(always)]
+fn join_part(
+    stored: &mut [f32],
+    coefficient: &[f64],
+    join: Join,
     e_dot: &mut [f64],
     x_dot: &mut [f64],
 ) {
@@ -412,30 +363,29 @@ fn join_part(
         .zip(e_dot.iter_mut())
         .zip(x_dot.iter_mut())
     {
-        let y_j = f64::from(*s) + e_old * c;
-        *ed += increment * y_j;
-        let new = (f64::from(*s) - compensation * c) as f32;
+        let y_j = f64::from(*s) + join.e_old * c;
+        *ed += join.increment * y_j;
+        let new = (f64::from(*s) - join.compensation * c) as f32;
         *s = new;
-        *xd += x_j * (f64::from(new) + e_new * c);
+        *xd += join.x_j * (f64::from(new) + join.e_new * c);
     }
 }
+
+group::demon_block!(GtdBlock, width: GTD_BLOCK, rows: rows, predictions: v);
 
 /// GTD(λ) demons sharing one trace: same termination, λ, target policy (so the same ρ) and,
 /// with RUPEE, the same `β₀`.
 #[derive(Clone, Debug)]
 pub(super) struct GtdGroup {
     pub key: GtdKey,
-    blocks: Vec<GtdBlock>,
+    pub columns: Columns<GtdBlock>,
     pending: Vec<GtdDemon>,
-    e_hat: Vec<f64>,
-    c: f64,
+    pub trace: LazyTrace,
+    /// `q = ‖ê‖²`.
     q: f64,
-    support: Vec<u32>,
-    in_support: Vec<bool>,
     /// Rows that ever held a non-zero (for the renormalisation of `d̃`).
     touched: Vec<u32>,
     was_touched: Vec<bool>,
-    ticks_since_fold: u64,
     started: bool,
     /// RUPEE's shared EMA weight `τ` and the scale `σ` of `d̄ = σ d̃`.
     tau: f64,
@@ -451,16 +401,12 @@ impl GtdGroup {
     pub fn new(n: usize, key: GtdKey) -> Self {
         Self {
             key,
-            blocks: Vec::new(),
+            columns: Columns::new(),
             pending: Vec::new(),
-            e_hat: vec![0.0; n],
-            c: 1.0,
+            trace: LazyTrace::new(n),
             q: 0.0,
-            support: Vec::new(),
-            in_support: vec![false; n],
             touched: Vec::new(),
             was_touched: vec![false; n],
-            ticks_since_fold: 0,
             started: false,
             tau: 0.0,
             sigma: 1.0,
@@ -478,7 +424,7 @@ impl GtdGroup {
 
     /// Lays the queued demons out in blocks (before the first tick).
     fn lay_out(&mut self) {
-        let n = self.e_hat.len();
+        let n = self.trace.n();
         let parts = match (self.key.beta_0, self.key.scalar) {
             (None, _) => 2,
             (Some(_), true) => 3,
@@ -488,33 +434,27 @@ impl GtdGroup {
             let mut block = GtdBlock::new(n, chunk.len(), parts);
             block.demons = chunk.to_vec();
             block.status = vec![DemonStatus::Learning; chunk.len()];
-            self.blocks.push(block);
+            self.columns.blocks.push(block);
         }
     }
 
-    fn add_to_support(&mut self, x: &SparseVec) {
+    /// `ê_j ← values[k]` for the `k`-th active feature `j` of `x`, whose rows are then touched.
+    fn set_trace(&mut self, x: &SparseVec, values: &[f64]) {
+        self.trace.set(x, values);
         for &j in x.indices() {
-            let k = j as usize;
-            if !self.in_support[k] {
-                self.in_support[k] = true;
-                self.support.push(j);
-            }
-            if !self.was_touched[k] {
-                self.was_touched[k] = true;
+            if !self.was_touched[j as usize] {
+                self.was_touched[j as usize] = true;
                 self.touched.push(j);
             }
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
     pub fn tick(
         &mut self,
         step: &Step<'_>,
         signals_tp1: &Signals<'_>,
         rho_t: f64,
-        tick: u64,
-        parallel: bool,
-        kernel: super::Kernel,
+        schedule: &Schedule,
     ) {
         if self.faulted {
             return;
@@ -522,23 +462,22 @@ impl GtdGroup {
         if !self.started {
             self.lay_out();
             // ẽ_0 = x_0 (the trace before ρ_0), all weights zero.
-            for (j, x_j) in step.x_t.iter() {
-                self.e_hat[j] = x_j;
-            }
-            self.add_to_support(step.x_t);
+            self.set_trace(step.x_t, step.x_t.values());
             self.q = step.x_t.values().iter().map(|x| x * x).sum();
             self.started = true;
         }
         if self.restarted {
-            self.finish_restart(step.x_t, parallel);
+            self.finish_restart(step.x_t, schedule);
         }
-        let c = self.c * rho_t;
-        let ex_t: f64 = step.x_t.iter().map(|(j, x_j)| self.e_hat[j] * x_j).sum();
+        let c = self.trace.c * rho_t;
+        let ex_t: f64 = step
+            .x_t
+            .iter()
+            .map(|(j, x_j)| self.trace.e_hat[j] * x_j)
+            .sum();
         let gamma_tp1 = self.key.termination.gamma(signals_tp1);
         if let Some(fault) = super::gamma_fault(gamma_tp1) {
-            for b in &mut self.blocks {
-                super::fault_all(&mut b.status, tick, &fault);
-            }
+            self.columns.fault_all(schedule.tick, &fault);
             self.faulted = true;
             return;
         }
@@ -559,13 +498,10 @@ impl GtdGroup {
             None => (0.0, 1.0, false),
         };
         let c_new = c * gamma_tp1 * self.key.lambda;
-        self.ticks_since_fold += 1;
+        let fold_due = self.trace.count_tick();
         let advance = if c_new == 0.0 {
             Advance::Reset
-        } else if !(C_MIN..=1.0 / C_MIN).contains(&c_new)
-            || self.ticks_since_fold >= MAX_TICKS_BETWEEN_FOLDS
-            || sigma_new < SIGMA_MIN
-        {
+        } else if !(C_MIN..=1.0 / C_MIN).contains(&c_new) || fold_due || sigma_new < SIGMA_MIN {
             Advance::Fold
         } else {
             Advance::Normal
@@ -582,12 +518,12 @@ impl GtdGroup {
                     let delta = x_j / c_new;
                     compensation.push(delta);
                     increment.push(delta);
-                    e_hat_new.push(self.e_hat[j] + delta);
+                    e_hat_new.push(self.trace.e_hat[j] + delta);
                 }
                 Advance::Fold => {
                     compensation.push(0.0);
                     increment.push(x_j);
-                    e_hat_new.push(self.e_hat[j] * c_new + x_j);
+                    e_hat_new.push(self.trace.e_hat[j] * c_new + x_j);
                 }
                 Advance::Reset => {
                     compensation.push(0.0);
@@ -601,83 +537,50 @@ impl GtdGroup {
             Advance::Fold => c_new,
             Advance::Reset => 0.0,
         };
-        {
-            let shared = Shared {
-                x_t: step.x_t,
-                x_tp1: step.x_tp1,
-                e_hat: &self.e_hat,
-                c,
-                q: self.q,
-                ex_t,
-                gamma_tp1,
-                lambda: self.key.lambda,
-                norm_x_t: step.x_t.l1_norm(),
-                advance,
-                rescale,
-                support: &self.support,
-                compensation: &compensation,
-                increment: &increment,
-                e_hat_new: &e_hat_new,
-                beta,
-                sigma_new,
-                restart_average,
-                touched: &self.touched,
-                signals_tp1: *signals_tp1,
-                tick,
-                kernel,
-            };
-            if parallel {
-                self.blocks.par_iter_mut().for_each(|b| b.tick(&shared));
-            } else {
-                self.blocks.iter_mut().for_each(|b| b.tick(&shared));
-            }
-        }
+        let shared = Shared {
+            x_t: step.x_t,
+            x_tp1: step.x_tp1,
+            e_hat: &self.trace.e_hat,
+            c,
+            q: self.q,
+            ex_t,
+            gamma_tp1,
+            lambda: self.key.lambda,
+            norm_x_t: step.x_t.l1_norm(),
+            advance,
+            rescale,
+            support: &self.trace.support,
+            compensation: &compensation,
+            increment: &increment,
+            e_hat_new: &e_hat_new,
+            beta,
+            sigma_new,
+            restart_average,
+            touched: &self.touched,
+            signals_tp1: *signals_tp1,
+            tick: schedule.tick,
+            kernel: schedule.kernel,
+        };
+        schedule.for_each(&mut self.columns.blocks, |b| b.tick(&shared));
         self.sigma = sigma_new;
         match advance {
             Advance::Normal => {
-                self.c = c_new;
+                self.trace.c = c_new;
                 for (k, &j) in step.x_tp1.indices().iter().enumerate() {
-                    let old = self.e_hat[j as usize];
+                    let old = self.trace.e_hat[j as usize];
                     self.q += e_hat_new[k] * e_hat_new[k] - old * old;
-                    self.e_hat[j as usize] = e_hat_new[k];
                 }
             }
-            Advance::Fold | Advance::Reset => {
-                for &j in &self.support {
-                    let e = &mut self.e_hat[j as usize];
-                    *e = if advance == Advance::Reset {
-                        0.0
-                    } else {
-                        *e * c_new
-                    };
-                    if advance == Advance::Reset {
-                        self.in_support[j as usize] = false;
-                    }
-                }
-                if advance == Advance::Reset {
-                    self.support.clear();
-                } else {
-                    // Exactly-zero traces leave the support (their weights are explicit now).
-                    let (e_hat, in_support) = (&self.e_hat, &mut self.in_support);
-                    self.support.retain(|&j| {
-                        let keep = e_hat[j as usize] != 0.0;
-                        in_support[j as usize] = keep;
-                        keep
-                    });
-                }
-                for (k, &j) in step.x_tp1.indices().iter().enumerate() {
-                    self.e_hat[j as usize] = e_hat_new[k];
-                }
-                self.c = 1.0;
-                self.ticks_since_fold = 0;
-            }
+            Advance::Fold => self.trace.fold(c_new),
+            Advance::Reset => self.trace.reset(),
         }
-        self.add_to_support(step.x_tp1);
+        self.set_trace(step.x_tp1, &e_hat_new);
         if advance != Advance::Normal {
             self.q = self
+                .trace
                 .support
                 .iter()
-                .map(|&j| self.e_hat[j as usize].powi(2))
+                .map(|&j| self.trace.e_hat[j as usize].powi(2))
                 .sum();
             if self.sigma < SIGMA_MIN {
                 self.renormalise_sigma();
@@ -691,7 +594,7 @@ impl GtdGroup {
     /// tick's trace is `e = ρ x`), and the predictions become `wᵀx`. No weight, secondary
     /// weight or RUPEE average changes. The other running products at `x` are computed by the
     /// next tick (a gap is usually many restarts in a row, and only the last one's are used).
-    pub fn restart_at(&mut self, x: &SparseVec, parallel: bool) {
+    pub fn restart_at(&mut self, x: &SparseVec, schedule: &Schedule) {
         if self.faulted {
             return;
         }
@@ -699,8 +602,7 @@ impl GtdGroup {
             self.lay_out();
             self.started = true;
         }
-        let support = std::mem::take(&mut self.support);
-        let e_hat = &self.e_hat;
+        let (support, e_hat) = (&self.trace.support, &self.trace.e_hat);
         let restart = |b: &mut GtdBlock| {
             let w = b.width;
             let rupee = b.parts == 4;
@@ -709,7 +611,7 @@ impl GtdGroup {
                 .iter()
                 .any(|c| c.iter().any(|&v| v != 0.0));
             if lazy {
-                for &j in &support {
+                for &j in support {
                     let e_hat_j = e_hat[j as usize];
                     let range = b.row(j as usize);
                     let row = &mut b.rows[range];
@@ -736,22 +638,10 @@ impl GtdGroup {
             }
             b.v.copy_from_slice(&v[..w]);
         };
-        if parallel {
-            self.blocks.par_iter_mut().for_each(restart);
-        } else {
-            self.blocks.iter_mut().for_each(restart);
-        }
-        for &j in &support {
-            self.e_hat[j as usize] = 0.0;
-            self.in_support[j as usize] = false;
-        }
-        for (j, x_j) in x.iter() {
-            self.e_hat[j] = x_j;
-        }
-        self.add_to_support(x);
+        schedule.for_each(&mut self.columns.blocks, restart);
+        self.trace.reset();
+        self.set_trace(x, x.values());
         self.q = x.values().iter().map(|x| x * x).sum();
-        self.c = 1.0;
-        self.ticks_since_fold = 0;
         self.restarted = true;
         if self.sigma < SIGMA_MIN {
             self.renormalise_sigma();
@@ -760,7 +650,7 @@ impl GtdGroup {
 
     /// After a restart at `x` (the next tick's `x_t`): the running products `hᵀx`, `ĥᵀx`,
     /// `d̃ᵀx` and, with `ẽ = x`, `êᵀh`, `êᵀĥ`, `êᵀd̃`.
-    fn finish_restart(&mut self, x: &SparseVec, parallel: bool) {
+    fn finish_restart(&mut self, x: &SparseVec, schedule: &Schedule) {
         let finish = |b: &mut GtdBlock| {
             let w = b.width;
             let rupee = b.parts == 4;
@@ -789,18 +679,14 @@ impl GtdGroup {
             b.rh.copy_from_slice(&h_hat_x[..w]);
             b.ed.copy_from_slice(&dx[..w]);
         };
-        if parallel {
-            self.blocks.par_iter_mut().for_each(finish);
-        } else {
-            self.blocks.iter_mut().for_each(finish);
-        }
+        schedule.for_each(&mut self.columns.blocks, finish);
         self.restarted = false;
     }
 
     /// `d̃ ← σ d̃`, `σ ← 1` (only after a fold, when the lazy `F` is zero).
     fn renormalise_sigma(&mut self) {
         let sigma = self.sigma;
-        for b in &mut self.blocks {
+        for b in &mut self.columns.blocks {
             let w = b.width;
             for &j in &self.touched {
                 let range = b.row(j as usize);
@@ -815,63 +701,16 @@ impl GtdGroup {
         self.sigma = 1.0;
     }
 
-    fn locate(&self, column: usize) -> (&GtdBlock, usize) {
-        (&self.blocks[column / GTD_BLOCK], column % GTD_BLOCK)
-    }
-
-    pub fn prediction(&self, column: usize) -> f64 {
-        if !self.started {
-            return 0.0;
-        }
-        let (b, i) = self.locate(column);
-        match b.status[i] {
-            DemonStatus::Learning => b.v[i],
-            DemonStatus::Diverged { .. } => f64::NAN,
-        }
-    }
-
     pub fn rupee(&self, column: usize) -> Option<f64> {
         self.key.beta_0?;
         if !self.started {
             return Some(0.0);
         }
-        let (b, i) = self.locate(column);
-        Some(b.rupee[i])
-    }
-
-    /// Marks a learning column diverged from outside (see [`FastHorde::freeze`](super::FastHorde::freeze)).
-    pub fn freeze(&mut self, column: usize, tick: u64, fault: crate::horde::Fault) {
-        if !self.started {
-            return;
-        }
-        let b = &mut self.blocks[column / GTD_BLOCK];
-        let i = column % GTD_BLOCK;
-        if b.status[i] == DemonStatus::Learning {
-            b.status[i] = DemonStatus::Diverged { tick, fault };
-        }
-    }
-
-    pub fn status(&self, column: usize) -> &DemonStatus {
-        static LEARNING: DemonStatus = DemonStatus::Learning;
-        if !self.started {
-            return &LEARNING;
-        }
-        let (b, i) = self.locate(column);
-        &b.status[i]
-    }
-
-    pub fn weights(&self, column: usize) -> Vec<f64> {
-        if !self.started {
-            return vec![0.0; self.e_hat.len()];
-        }
-        let (b, i) = self.locate(column);
-        (0..self.e_hat.len())
-            .map(|j| f64::from(b.rows[b.row(j)][i]) + self.e_hat[j] * b.d[i])
-            .collect()
+        Some(self.columns.blocks[column / GTD_BLOCK].rupee[column % GTD_BLOCK])
     }
 
     pub fn negate_weights(&mut self) {
-        for b in &mut self.blocks {
+        for b in &mut self.columns.blocks {
             let w = b.width;
             let stride = b.parts * w;
             for row in b.rows.chunks_mut(stride) {
@@ -883,9 +722,10 @@ impl GtdGroup {
     }
 
     pub fn state_bytes(&self) -> usize {
-        let n = self.e_hat.len();
+        let n = self.trace.n();
         n * 10
             + self
+                .columns
                 .blocks
                 .iter()
                 .map(|b| b.rows.len() * 4 + b.width * 8 * 15)

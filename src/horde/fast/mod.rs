@@ -99,9 +99,10 @@
 //! features change every tick (`tests/horde.rs`); with `10⁻³` it was 5–7 times worse. `ê`, `c`
 //! and `D` stay in `f64` (they are `n` and `demons` numbers, not `n × demons`).
 
+mod fast_horde;
 mod gq;
+mod group;
 mod gtd;
-mod horde;
 mod td;
 
 /// Which compiled version of the block kernels a [`FastHorde`] runs. They are the same code
@@ -232,6 +233,23 @@ pub(crate) fn cumulant_or_fault(
     }
 }
 
+/// Marks a learning demon diverged at `tick` when one of `numbers` (its lazy coefficients,
+/// prediction, δ, …) is not finite: its weights are then no longer numbers.
+#[inline(always)]
+pub(crate) fn check_finite<const N: usize>(
+    status: &mut crate::horde::DemonStatus,
+    tick: u64,
+    numbers: [f64; N],
+) {
+    use crate::horde::{DemonStatus, Fault};
+    if *status == DemonStatus::Learning && !numbers.iter().all(|v| v.is_finite()) {
+        *status = DemonStatus::Diverged {
+            tick,
+            fault: Fault::NonFiniteWeights,
+        };
+    }
+}
+
 /// Marks every learning demon of `status` as diverged with `fault` at `tick`.
 pub(crate) fn fault_all(
     status: &mut [crate::horde::DemonStatus],
@@ -247,7 +265,7 @@ pub(crate) fn fault_all(
     }
 }
 
+pub use fast_horde::FastHorde;
 pub use gq::GQ_BLOCK;
 pub use gtd::GTD_BLOCK;
-pub use horde::FastHorde;
 pub use td::{BLOCK, C_MIN, MAX_TICKS_BETWEEN_FOLDS};

@@ -1,8 +1,7 @@
 //! The TD(λ) groups of the fast Horde (see the module doc of [`super`] for the derivation).
 
-use rayon::prelude::*;
-
-use crate::horde::{Cumulant, DemonStatus, Fault, Signals, SparseVec, Step, StepSize, Termination};
+use super::group::{self, Columns, LazyTrace, Schedule};
+use crate::horde::{Cumulant, DemonStatus, Signals, SparseVec, Step, StepSize, Termination};
 
 /// Demons per block: a block's `U` is `n × BLOCK` numbers, row `j` holding the weights of
 /// feature `j` for the block's demons, contiguous (256 bytes: four cache lines, SIMD-friendly).
@@ -16,7 +15,7 @@ pub const MAX_TICKS_BETWEEN_FOLDS: u64 = 1000;
 
 /// Up to [`BLOCK`] demons of one group.
 #[derive(Clone, Debug)]
-struct Block {
+pub(super) struct Block {
     /// `U`, feature-major: `u[j * BLOCK + i]`.
     u: Vec<f32>,
     /// `D_i`.
@@ -65,6 +64,10 @@ impl Block {
         self.cumulants.len()
     }
 
+    fn row(&self, j: usize) -> std::ops::Range<usize> {
+        j * BLOCK..(j + 1) * BLOCK
+    }
+
     // One tick of this block, compiled for the kernel the Horde runs (see `Kernel`).
     super::block_kernels!();
 
@@ -104,12 +107,7 @@ impl Block {
             self.delta[i] = delta;
             self.d[i] += alpha * delta * s.c;
             // Checked before a fold can spread a non-finite D into U and zero it.
-            if !self.d[i].is_finite() {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteWeights,
-                };
-            }
+            super::check_finite(&mut self.status[i], s.tick, [self.d[i]]);
         }
         // Fold: make every weight in the trace's support explicit.
         if let Some(support) = s.fold {
@@ -134,33 +132,22 @@ impl Block {
             }
         }
         self.v = v;
-        #[allow(clippy::needless_range_loop)]
         for i in 0..len {
-            if self.status[i] == DemonStatus::Learning
-                && !(self.v[i].is_finite() && self.delta[i].is_finite() && self.d[i].is_finite())
-            {
-                self.status[i] = DemonStatus::Diverged {
-                    tick: s.tick,
-                    fault: Fault::NonFiniteWeights,
-                };
-            }
+            let numbers = [self.v[i], self.delta[i], self.d[i]];
+            super::check_finite(&mut self.status[i], s.tick, numbers);
         }
     }
 }
+
+group::demon_block!(Block, width: BLOCK, rows: u, predictions: v);
 
 /// Demons sharing one trace: same termination and λ, on-policy TD(λ).
 #[derive(Clone, Debug)]
 pub(super) struct TdGroup {
     pub termination: Termination,
     pub lambda: f64,
-    blocks: Vec<Block>,
-    /// The trace is `c · ê`.
-    e_hat: Vec<f64>,
-    c: f64,
-    /// Features with `ê_j ≠ 0`, and a membership mask.
-    support: Vec<u32>,
-    in_support: Vec<bool>,
-    ticks_since_fold: u64,
+    pub columns: Columns<Block>,
+    pub trace: LazyTrace,
     started: bool,
     /// Set when the termination failed: every demon of the group is frozen.
     faulted: bool,
@@ -171,145 +158,79 @@ impl TdGroup {
         Self {
             termination,
             lambda,
-            blocks: Vec::new(),
-            e_hat: vec![0.0; n],
-            c: 1.0,
-            support: Vec::new(),
-            in_support: vec![false; n],
-            ticks_since_fold: 0,
+            columns: Columns::new(),
+            trace: LazyTrace::new(n),
             started: false,
             faulted: false,
         }
     }
 
-    fn add_to_support(&mut self, x: &SparseVec) {
-        for &j in x.indices() {
-            if !self.in_support[j as usize] {
-                self.in_support[j as usize] = true;
-                self.support.push(j);
-            }
-        }
-    }
-
-    /// `e_0 = x_0`, with all weights still zero.
-    fn start(&mut self, x_t: &SparseVec) {
-        for (j, x_j) in x_t.iter() {
-            self.e_hat[j] = x_j;
-        }
-        self.add_to_support(x_t);
-        self.c = 1.0;
-        self.started = true;
-    }
-
-    pub fn tick(
-        &mut self,
-        step: &Step<'_>,
-        signals_tp1: &Signals<'_>,
-        tick: u64,
-        parallel: bool,
-        kernel: super::Kernel,
-    ) {
+    pub fn tick(&mut self, step: &Step<'_>, signals_tp1: &Signals<'_>, schedule: &Schedule) {
         if self.faulted {
             return;
         }
         if !self.started {
-            self.start(step.x_t);
+            // e_0 = x_0, with all weights still zero.
+            self.trace.set(step.x_t, step.x_t.values());
+            self.started = true;
         }
         let gamma_tp1 = self.termination.gamma(signals_tp1);
         if let Some(fault) = super::gamma_fault(gamma_tp1) {
-            for b in &mut self.blocks {
-                super::fault_all(&mut b.status, tick, &fault);
-            }
+            self.columns.fault_all(schedule.tick, &fault);
             self.faulted = true;
             return;
         }
         // The decay of the next trace, e_{t+1} = γ_{t+1} λ e_t + x_{t+1}.
         let decay = gamma_tp1 * self.lambda;
-        let c_new = self.c * decay;
-        self.ticks_since_fold += 1;
-        let fold =
-            decay == 0.0 || c_new < C_MIN || self.ticks_since_fold >= MAX_TICKS_BETWEEN_FOLDS;
+        let c_new = self.trace.c * decay;
+        let fold_due = self.trace.count_tick();
+        let fold = decay == 0.0 || c_new < C_MIN || fold_due;
         let mut delta_e_hat = Vec::with_capacity(step.x_tp1.nnz());
         let mut e_hat_new = Vec::with_capacity(step.x_tp1.nnz());
         for (j, x_j) in step.x_tp1.iter() {
             if fold {
                 // After the fold D = 0 (so Δ does not matter) and c = 1.
                 delta_e_hat.push(0.0);
-                e_hat_new.push(self.e_hat[j] * c_new + x_j);
+                e_hat_new.push(self.trace.e_hat[j] * c_new + x_j);
             } else {
                 let delta = x_j / c_new;
                 delta_e_hat.push(delta);
-                e_hat_new.push(self.e_hat[j] + delta);
+                e_hat_new.push(self.trace.e_hat[j] + delta);
             }
         }
-        {
-            let shared = Shared {
-                x_tp1: step.x_tp1,
-                e_hat: &self.e_hat,
-                c: self.c,
-                gamma_tp1,
-                norm_x_t: step.x_t.l1_norm(),
-                fold: fold.then_some(self.support.as_slice()),
-                delta_e_hat: &delta_e_hat,
-                e_hat_new: &e_hat_new,
-                signals_tp1: *signals_tp1,
-                tick,
-                kernel,
-            };
-            if parallel {
-                self.blocks.par_iter_mut().for_each(|b| b.tick(&shared));
-            } else {
-                self.blocks.iter_mut().for_each(|b| b.tick(&shared));
-            }
-        }
-        if fold {
-            if decay == 0.0 {
-                for &j in &self.support {
-                    self.e_hat[j as usize] = 0.0;
-                    self.in_support[j as usize] = false;
-                }
-                self.support.clear();
-            } else {
-                for &j in &self.support {
-                    self.e_hat[j as usize] *= c_new;
-                }
-                // Features whose trace has decayed to exactly zero leave the support: their
-                // weights are explicit now, so this is exact and keeps later folds small.
-                let (e_hat, in_support) = (&self.e_hat, &mut self.in_support);
-                self.support.retain(|&j| {
-                    let keep = e_hat[j as usize] != 0.0;
-                    in_support[j as usize] = keep;
-                    keep
-                });
-            }
-            self.c = 1.0;
-            self.ticks_since_fold = 0;
+        let shared = Shared {
+            x_tp1: step.x_tp1,
+            e_hat: &self.trace.e_hat,
+            c: self.trace.c,
+            gamma_tp1,
+            norm_x_t: step.x_t.l1_norm(),
+            fold: fold.then_some(self.trace.support.as_slice()),
+            delta_e_hat: &delta_e_hat,
+            e_hat_new: &e_hat_new,
+            signals_tp1: *signals_tp1,
+            tick: schedule.tick,
+            kernel: schedule.kernel,
+        };
+        schedule.for_each(&mut self.columns.blocks, |b| b.tick(&shared));
+        if !fold {
+            self.trace.c = c_new;
+        } else if decay == 0.0 {
+            self.trace.reset();
         } else {
-            self.c = c_new;
+            self.trace.fold(c_new);
         }
-        for (k, &j) in step.x_tp1.indices().iter().enumerate() {
-            self.e_hat[j as usize] = e_hat_new[k];
-        }
-        self.add_to_support(step.x_tp1);
-    }
-
-    pub fn weights(&self, column: usize) -> Vec<f64> {
-        let block = &self.blocks[column / BLOCK];
-        let i = column % BLOCK;
-        (0..self.e_hat.len())
-            .map(|j| f64::from(block.u[j * BLOCK + i]) + self.e_hat[j] * block.d[i])
-            .collect()
+        self.trace.set(step.x_tp1, &e_hat_new);
     }
 
     /// Adds a demon (before the first tick); returns its column in the group.
     pub fn push(&mut self, cumulant: Cumulant, alpha: StepSize) -> usize {
         debug_assert!(!self.started, "demons join a group before its first tick");
-        let n = self.e_hat.len();
-        if self.blocks.last().is_none_or(|b| b.len() == BLOCK) {
-            self.blocks.push(Block::new(n));
+        let n = self.trace.n();
+        if self.columns.blocks.last().is_none_or(|b| b.len() == BLOCK) {
+            self.columns.blocks.push(Block::new(n));
         }
-        let block_index = self.blocks.len() - 1;
-        let block = self.blocks.last_mut().expect("pushed above");
+        let block_index = self.columns.blocks.len() - 1;
+        let block = self.columns.blocks.last_mut().expect("pushed above");
         let i = block.len();
         let (alpha, normalised) = match alpha {
             StepSize::Constant(a) => (a, false),
@@ -322,35 +243,9 @@ impl TdGroup {
         block_index * BLOCK + i
     }
 
-    fn locate(&self, column: usize) -> (&Block, usize) {
-        (&self.blocks[column / BLOCK], column % BLOCK)
-    }
-
-    pub fn prediction(&self, column: usize) -> f64 {
-        let (b, i) = self.locate(column);
-        match b.status[i] {
-            DemonStatus::Learning => b.v[i],
-            DemonStatus::Diverged { .. } => f64::NAN,
-        }
-    }
-
-    /// Marks a learning column diverged from outside (see [`FastHorde::freeze`](super::FastHorde::freeze)).
-    pub fn freeze(&mut self, column: usize, tick: u64, fault: crate::horde::Fault) {
-        let b = &mut self.blocks[column / BLOCK];
-        let i = column % BLOCK;
-        if b.status[i] == DemonStatus::Learning {
-            b.status[i] = DemonStatus::Diverged { tick, fault };
-        }
-    }
-
-    pub fn status(&self, column: usize) -> &DemonStatus {
-        let (b, i) = self.locate(column);
-        &b.status[i]
-    }
-
     /// `U ← −U`, `D ← −D` negates (1) exactly.
     pub fn negate_weights(&mut self) {
-        for b in &mut self.blocks {
+        for b in &mut self.columns.blocks {
             b.u.iter_mut().for_each(|u| *u = -*u);
             b.d.iter_mut().for_each(|d| *d = -*d);
             b.v.iter_mut().for_each(|v| *v = -*v);
@@ -358,7 +253,9 @@ impl TdGroup {
     }
 
     pub fn state_bytes(&self) -> usize {
-        let n = self.e_hat.len();
-        n * 9 + self.support.capacity() * 4 + self.blocks.len() * (n * BLOCK * 4 + BLOCK * 8 * 4)
+        let n = self.trace.n();
+        n * 9
+            + self.trace.support.capacity() * 4
+            + self.columns.blocks.len() * (n * BLOCK * 4 + BLOCK * 8 * 4)
     }
 }

@@ -31,7 +31,7 @@ use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use presets::{CRITTERBOT_CHANNELS, PRESETS, critterbot_nexting, preset, ring_pairs};
+pub use presets::{PRESETS, critterbot_nexting, preset, ring_pairs};
 pub use tiling::TilingGroup;
 
 use super::{HordeError, SparseVec};

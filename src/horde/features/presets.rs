@@ -13,64 +13,6 @@ pub fn preset(name: &str) -> Option<FeatureSpec> {
     }
 }
 
-/// The 53 Critterbot channels that the nexting experiment's tile coding reads (thesis
-/// Table 5.1), in the robot's order. `Thermal4`–`Thermal7` are listed but not tile-coded.
-pub const CRITTERBOT_CHANNELS: [&str; 53] = [
-    "IRDistance0",
-    "IRDistance1",
-    "IRDistance2",
-    "IRDistance3",
-    "IRDistance4",
-    "IRDistance5",
-    "IRDistance6",
-    "IRDistance7",
-    "IRDistance8",
-    "IRDistance9",
-    "Light0",
-    "Light1",
-    "Light2",
-    "Light3",
-    "IRLight0",
-    "IRLight1",
-    "IRLight2",
-    "IRLight3",
-    "IRLight4",
-    "IRLight5",
-    "IRLight6",
-    "IRLight7",
-    "Thermal0",
-    "Thermal1",
-    "Thermal2",
-    "Thermal3",
-    "Thermal4",
-    "Thermal5",
-    "Thermal6",
-    "Thermal7",
-    "RotationalVelocity",
-    "MagneticX",
-    "MagneticY",
-    "MagneticZ",
-    "AccelerationX",
-    "AccelerationY",
-    "AccelerationZ",
-    "MotorSpeed0",
-    "MotorSpeed1",
-    "MotorSpeed2",
-    "MotorVoltage0",
-    "MotorVoltage1",
-    "MotorVoltage2",
-    "MotorCurrent0",
-    "MotorCurrent1",
-    "MotorCurrent2",
-    "MotorTemperature0",
-    "MotorTemperature1",
-    "MotorTemperature2",
-    "LastMotorRequest0",
-    "LastMotorRequest1",
-    "LastMotorRequest2",
-    "OverheatingFlag",
-];
-
 /// The pairs `({prefix}{i}, {prefix}{(i + step) mod count})` for `i = 0..count`, around a ring of
 /// `count` sensors named `{prefix}0`, `{prefix}1`, …: `step = 1` gives the neighbours ("2D"
 /// tilings of Table 5.1), `step = 2` the second neighbours ("2D+1"). A ring of `count` sensors
@@ -140,9 +82,10 @@ const NEXTING_TABLE: &[(Sensors, Shape, usize, usize)] = {
     ]
 };
 
-/// The tile coding of the Critterbot nexting experiment (SPEC §4, thesis Table 5.1): 456 tilings
-/// over the [`CRITTERBOT_CHANNELS`] plus a bias feature, so `n = 6065` features of which exactly
-/// 457 are active. Ranges come from the channel list given to [`FeatureSpec::build`].
+/// The tile coding of the Critterbot nexting experiment (thesis Table 5.1): 456 tilings over 49 of
+/// the robot's channels (named as in its legend) plus a bias feature, so `n = 6065` features of
+/// which exactly 457 are active. The channels' places and ranges come from the robot's legend,
+/// given to [`FeatureSpec::build`].
 pub fn critterbot_nexting() -> FeatureSpec {
     let mut groups = Vec::new();
     for (sensors, shape, intervals, tilings) in NEXTING_TABLE {
@@ -211,15 +154,25 @@ mod tests {
             .map(|g| g.intervals.pow(g.inputs.len() as u32) * g.tilings)
             .sum();
         assert_eq!(tiles, 6064);
-        // Every input is a Critterbot channel; Thermal4..7 are the only ones left out.
-        let mut unused: Vec<&str> = CRITTERBOT_CHANNELS.to_vec();
-        for name in spec.groups.iter().flat_map(|g| &g.inputs) {
-            assert!(CRITTERBOT_CHANNELS.contains(&name.as_str()), "{name}");
-            unused.retain(|c| c != name);
+        let inputs: std::collections::BTreeSet<&str> = spec
+            .groups
+            .iter()
+            .flat_map(|g| g.inputs.iter().map(String::as_str))
+            .collect();
+        assert_eq!(inputs.len(), 49);
+        for family in [
+            "IRDistance",
+            "Light",
+            "IRLight",
+            "Thermal",
+            "Motor",
+            "Magnetic",
+        ] {
+            assert!(inputs.iter().any(|i| i.starts_with(family)), "{family}");
         }
-        assert_eq!(unused, ["Thermal4", "Thermal5", "Thermal6", "Thermal7"]);
+        assert!(!inputs.contains("Thermal4"));
 
-        let legend: Vec<ChannelRange> = CRITTERBOT_CHANNELS
+        let legend: Vec<ChannelRange> = inputs
             .iter()
             .map(|&c| ChannelRange::new(c, -1.0, 1.0))
             .collect();
