@@ -4,6 +4,7 @@
 
 use std::collections::HashSet;
 
+use horde_twin::bench::NEXTING_CHANNELS;
 use horde_twin::robot::{
     ActionSet, ChannelKind, ChannelSpec, Command, Legend, Observation, Robot, RobotError,
     ScriptedRobot, create_actions, create_legend, critterbot_actions, critterbot_legend,
@@ -11,67 +12,11 @@ use horde_twin::robot::{
 };
 use proptest::prelude::*;
 
-/// The 53 channels of the nexting experiment (thesis Table 5.1), in the robot's order.
-const NEXTING_CHANNELS: [&str; 53] = [
-    "IRDistance0",
-    "IRDistance1",
-    "IRDistance2",
-    "IRDistance3",
-    "IRDistance4",
-    "IRDistance5",
-    "IRDistance6",
-    "IRDistance7",
-    "IRDistance8",
-    "IRDistance9",
-    "Light0",
-    "Light1",
-    "Light2",
-    "Light3",
-    "IRLight0",
-    "IRLight1",
-    "IRLight2",
-    "IRLight3",
-    "IRLight4",
-    "IRLight5",
-    "IRLight6",
-    "IRLight7",
-    "Thermal0",
-    "Thermal1",
-    "Thermal2",
-    "Thermal3",
-    "Thermal4",
-    "Thermal5",
-    "Thermal6",
-    "Thermal7",
-    "RotationalVelocity",
-    "MagneticX",
-    "MagneticY",
-    "MagneticZ",
-    "AccelerationX",
-    "AccelerationY",
-    "AccelerationZ",
-    "MotorSpeed0",
-    "MotorSpeed1",
-    "MotorSpeed2",
-    "MotorVoltage0",
-    "MotorVoltage1",
-    "MotorVoltage2",
-    "MotorCurrent0",
-    "MotorCurrent1",
-    "MotorCurrent2",
-    "MotorTemperature0",
-    "MotorTemperature1",
-    "MotorTemperature2",
-    "LastMotorRequest0",
-    "LastMotorRequest1",
-    "LastMotorRequest2",
-    "OverheatingFlag",
-];
-
 #[test]
 fn critterbot_legend_starts_with_the_nexting_channels() {
     let legend = critterbot_legend();
     let names: Vec<&str> = legend.names().collect();
+    // The nexting channels, as the benchmarks' synthetic stream names them.
     assert_eq!(names[..53], NEXTING_CHANNELS);
     assert_eq!(names[53..], ["BusVoltage", "PowerSource", "ChargeState"]);
     assert_eq!(legend.cycle_seconds(), 0.01);

@@ -69,8 +69,8 @@ pub const ACTIONS: usize = 7;
 
 /// The channels of the synthetic stream: the 53 of the Critterbot's nexting experiment (thesis
 /// Table 5.1), named and ordered as the robot's legend has them (the learning core cannot read
-/// the legend itself).
-const NEXTING_CHANNELS: [&str; 53] = [
+/// the legend itself; `tests/robot.rs` checks that the two agree).
+pub const NEXTING_CHANNELS: [&str; 53] = [
     "IRDistance0",
     "IRDistance1",
     "IRDistance2",
