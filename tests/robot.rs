@@ -4,7 +4,7 @@
 
 use std::collections::HashSet;
 
-use horde_twin::horde::features::CRITTERBOT_CHANNELS;
+use horde_twin::bench::NEXTING_CHANNELS;
 use horde_twin::robot::{
     ActionSet, ChannelKind, ChannelSpec, Command, Legend, Observation, Robot, RobotError,
     ScriptedRobot, create_actions, create_legend, critterbot_actions, critterbot_legend,
@@ -16,7 +16,8 @@ use proptest::prelude::*;
 fn critterbot_legend_starts_with_the_nexting_channels() {
     let legend = critterbot_legend();
     let names: Vec<&str> = legend.names().collect();
-    assert_eq!(names[..53], CRITTERBOT_CHANNELS);
+    // The nexting channels, as the benchmarks' synthetic stream names them.
+    assert_eq!(names[..53], NEXTING_CHANNELS);
     assert_eq!(names[53..], ["BusVoltage", "PowerSource", "ChargeState"]);
     assert_eq!(legend.cycle_seconds(), 0.01);
     for channel in &legend {

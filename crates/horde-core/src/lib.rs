@@ -9,7 +9,7 @@
 mod demon_set;
 mod error;
 mod expr;
-mod hybrid;
+mod horde;
 mod question;
 mod sparse;
 
@@ -19,14 +19,14 @@ pub mod fast;
 pub mod features;
 pub mod learners;
 pub mod mdp;
-pub mod measures;
+pub mod monitors;
 
 pub use demon_set::{Demon, DemonSet, DemonStatus, Fault, Step};
 pub use error::HordeError;
 pub use expr::Expression;
-pub use hybrid::Horde;
+pub use horde::Horde;
 pub use learners::{CheckedParams, Learner, LearnerKind, LearnerParams, StepSize, Transition};
-pub use measures::{RupeeScalar, RupeeVec, Ude, UnbiasedEma};
+pub use monitors::{RupeeKind, RupeeScalar, RupeeVec, Ude, UnbiasedEma};
 pub use question::{
     Cumulant, DemonId, GibbsPolicy, Question, Signals, StateActionLayout, TargetPolicy,
     Termination, softmax,
