@@ -122,6 +122,81 @@ fn every_semantic_error_points_at_its_value() {
 }
 
 #[test]
+fn a_mistyped_name_suggests_the_nearest_valid_one() {
+    // A key of a table (serde's list of keys is kept).
+    fails_at(
+        &demon("name = \"d\"\ncumulant = { channel = \"Light0\" }\ngama = 0.9"),
+        "gama",
+        &[
+            "unknown field `gama`",
+            "expected one of",
+            "did you mean `gamma`?",
+        ],
+    );
+    // A value of a closed set.
+    fails_at(
+        &demon(
+            "name = \"d\"\ncumulant = { channel = \"Light0\" }\ngamma = 0.5\nlearner = \"gtdd\"",
+        ),
+        "\"gtdd\"",
+        &["unknown variant `gtdd`", "did you mean `gtd`?"],
+    );
+    // A kind of a table.
+    fails_at(
+        &text(
+            "",
+            &format!("{FEATURES}\n[[generate]]\nkind = \"every_sensors\"\ngammas = [0.5]\n"),
+        ),
+        "\"every_sensors\"",
+        &[
+            "unknown generator `every_sensors`",
+            "did you mean `every_sensor`?",
+        ],
+    );
+    // Nothing near: no suggestion.
+    let err = parse(&demon(
+        "name = \"d\"\ncumulant = { channel = \"Light0\" }\nzzzz = 0.9",
+    ))
+    .expect_err("an unknown key")
+    .to_string();
+    assert!(err.contains("unknown field `zzzz`"), "{err}");
+    assert!(!err.contains("did you mean"), "{err}");
+}
+
+#[test]
+fn a_key_of_another_kind_names_the_kinds_that_take_it() {
+    fails_at(
+        &text(
+            "",
+            &format!(
+                "{FEATURES}\n[[generate]]\nkind = \"every_sensor\"\ngammas = [0.5]\nseed = 3\n"
+            ),
+        ),
+        "3\n",
+        &[
+            "`seed` does not apply to generator `every_sensor` (it takes `channels`)",
+            "`seed` applies only to `kind = \"random_features\"` or `\"gibbs_policies\"`",
+        ],
+    );
+    fails_at(
+        &text("", &format!("{FEATURES}\n[[demons]]\nname = \"d\"\ncumulant = {{ constant = 1.0 }}\ngamma = 0.5\n"))
+            .replace("kind = \"replay\"", "kind = \"replay\"\nport = \"/dev/ttyUSB0\""),
+        "\"/dev/ttyUSB0\"",
+        &["`port` does not apply to robot `replay`", "`kind = \"create-serial\"`"],
+    );
+    fails_at(
+        &text(
+            "",
+            &format!(
+                "{FEATURES}\n[[demons]]\nname = \"d\"\ncumulant = {{ constant = 1.0 }}\ngamma = 0.5\n\n[[events]]\ntick = 1\nevent = \"negate_weights\"\nfloor = \"wood\"\n"
+            ),
+        ),
+        "\"wood\"",
+        &["`floor` applies only to `event = \"change_floor\"`"],
+    );
+}
+
+#[test]
 fn robot_behaviour_features_and_events_are_checked_too() {
     fails_at(
         &text(

@@ -91,17 +91,18 @@ pub fn run_control_test(
     out: &Path,
 ) -> Result<ControlSummary, RunError> {
     let robot_error = |source| RunError::Robot { tick: 0, source };
-    let goal = robot.landmark(&test.goal).ok_or_else(|| {
-        RunError::Other(format!(
-            "the robot's world has no landmark `{}` for the control test's goal",
-            test.goal
-        ))
-    })?;
+    let goal = robot
+        .landmark(&test.goal)
+        .ok_or_else(|| RunError::NoLandmark {
+            landmark: test.goal.clone(),
+        })?;
     let start = match test.start {
         Some(s) => s,
-        None => robot.landmark("centre").ok_or_else(|| {
-            RunError::Other("the robot's world has no centre for the control test".into())
-        })?,
+        None => robot
+            .landmark("centre")
+            .ok_or_else(|| RunError::NoLandmark {
+                landmark: "centre".to_owned(),
+            })?,
     };
     let away = (start[1] - goal[1]).atan2(start[0] - goal[0]);
     let heading = |i: usize| {
@@ -186,8 +187,8 @@ pub fn run_control_test(
                 obs = robot
                     .step(&Command::Discrete(a))
                     .map_err(|source| RunError::Robot { tick: t, source })?;
-                let pose = robot.pose().ok_or_else(|| {
-                    RunError::Other("the control test needs a simulated robot".into())
+                let pose = robot.pose().ok_or(RunError::NotSimulated {
+                    what: "the control test",
                 })?;
                 let predictions = horde.predictions();
                 let (cumulant, _) =

@@ -882,8 +882,11 @@ pub fn add_to_summary(out: &Path, excursions: serde_json::Value) -> Result<(), R
         path: path.clone(),
         source,
     })?;
-    let mut summary: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| RunError::Other(format!("{} is not JSON: {e}", path.display())))?;
+    let mut summary: serde_json::Value =
+        serde_json::from_str(&text).map_err(|source| RunError::NotJson {
+            path: path.clone(),
+            source,
+        })?;
     if let Some(map) = summary.as_object_mut() {
         map.insert("excursions".into(), excursions);
     }

@@ -4,7 +4,7 @@
 //! ([`report`]). It may use every other room of the crate (DESIGN.md).
 //!
 //! The pipeline follows fd/uv: serde reads the file into a raw mirror of the TOML
-//! (`schema`), which [`parse`] resolves into a validated [`Scenario`] — every channel, action
+//! (`Raw*` structs, one file per table), which [`parse`] resolves into a validated [`Scenario`] — every channel, action
 //! and demon name looked up, every number checked, the feature function and the Horde built
 //! once — or a [`ScenarioError`] that reads `file:line:col: what is wrong, what is allowed`.
 //! Nothing is written before a scenario is valid.
@@ -20,7 +20,6 @@ mod pictures;
 pub mod plot;
 mod robots;
 mod runner;
-mod schema;
 
 mod adaptive;
 pub mod monitors;

@@ -164,19 +164,14 @@ enum Actions<'a> {
 /// Draws the pictures `options` asks for, from a run directory or a scenario file; returns the
 /// paths written, in order.
 pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>, RunError> {
-    let other = |m: String| RunError::Other(m);
     if options.at.is_empty() || options.views.is_empty() {
-        return Err(other(
-            "nothing to draw: give at least one tick and one view".into(),
-        ));
+        return Err(RunError::NothingToDraw);
     }
     let is_run = source.is_dir();
     let (scenario, default_out) = if is_run {
-        let run = RunFile::read(source).map_err(|e| {
-            other(format!(
-                "`{}` is not a run directory: cannot read its run.json: {e}",
-                source.display()
-            ))
+        let run = RunFile::read(source).map_err(|e| RunError::NotARunDirectory {
+            dir: source.to_owned(),
+            message: e.to_string(),
         })?;
         let overrides = Overrides {
             seed: Some(run.seed),
@@ -190,24 +185,20 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
         (s, PathBuf::from("snapshots"))
     };
     if !matches!(scenario.robot, RobotSpec::Simulated { .. }) {
-        return Err(other(format!(
-            "`{}` drives a replayed log, which has no world to draw: render the run that \
-             recorded it",
-            source.display()
-        )));
+        return Err(RunError::NoWorldToDraw {
+            path: source.to_owned(),
+        });
     }
     let last = *options.at.iter().max().expect("checked non-empty");
     if last > scenario.ticks {
-        return Err(other(format!(
-            "tick {last} is past the end of `{}` ({} ticks)",
-            source.display(),
-            scenario.ticks
-        )));
+        return Err(RunError::TickPastEnd {
+            path: source.to_owned(),
+            tick: last,
+            ticks: scenario.ticks,
+        });
     }
     if options.demon.is_some() && !is_run {
-        return Err(other(
-            "`--demon` colours the trail by a logged prediction: give a run directory".into(),
-        ));
+        return Err(RunError::DemonNeedsRun);
     }
     let mut actions = if is_run {
         let log = LogData::read(
@@ -217,18 +208,18 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
                 ..ReadOptions::default()
             },
         )?;
-        let names = log.actions.as_ref().ok_or_else(|| {
-            other(format!(
-                "{}: the log records no actions",
-                log.path.display()
-            ))
-        })?;
+        let names = log
+            .actions
+            .as_ref()
+            .ok_or_else(|| RunError::NoActionsLogged {
+                log: log.path.clone(),
+            })?;
         if (log.len() as u64) <= last {
-            return Err(other(format!(
-                "{}: the log has {} rows, so no tick {last}",
-                log.path.display(),
-                log.len()
-            )));
+            return Err(RunError::LogTooShort {
+                log: log.path.clone(),
+                rows: log.len(),
+                tick: last,
+            });
         }
         let indices = names
             .iter()
@@ -237,7 +228,10 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
                 scenario
                     .actions
                     .index_of(n)
-                    .ok_or_else(|| other(format!("{}: unknown action `{n}`", log.path.display())))
+                    .ok_or_else(|| RunError::UnknownLoggedAction {
+                        log: log.path.clone(),
+                        action: n.clone(),
+                    })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let demon = match &options.demon {
@@ -246,16 +240,14 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
                 log.prediction_names
                     .iter()
                     .position(|p| p == d)
-                    .ok_or_else(|| {
-                        other(format!(
-                            "{}: no prediction of demon `{d}` is logged (logged: {})",
-                            log.path.display(),
-                            if log.prediction_names.is_empty() {
-                                "none".to_owned()
-                            } else {
-                                log.prediction_names.join(", ")
-                            }
-                        ))
+                    .ok_or_else(|| RunError::PredictionNotLogged {
+                        log: log.path.clone(),
+                        demon: d.clone(),
+                        logged: if log.prediction_names.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            log.prediction_names.join(", ")
+                        },
                     })?,
             ),
         };
@@ -269,11 +261,9 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
             scenario.behaviour,
             super::behaviour::BehaviourSpec::Greedy { .. }
         ) {
-            return Err(RunError::Other(format!(
-                "scenario `{}` follows a control demon's greedy policy, which only its learning \
-                 can reproduce: run it, then render the run directory (its log's actions)",
-                scenario.name
-            )));
+            return Err(RunError::GreedyNotReplayable {
+                scenario: scenario.name.clone(),
+            });
         }
         Actions::Behaviour(
             Box::new(Behaviour::new(
@@ -288,11 +278,10 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
     let out = options.out.clone().unwrap_or(default_out);
     let single_file = out.extension().is_some_and(|e| e == "png");
     if single_file && options.at.len() * options.views.len() > 1 {
-        return Err(other(format!(
-            "`--out {}` names one PNG file, but {} pictures are asked for: give a directory",
-            out.display(),
-            options.at.len() * options.views.len()
-        )));
+        return Err(RunError::OneFileForMany {
+            out: out.clone(),
+            count: options.at.len() * options.views.len(),
+        });
     }
     let dir = if single_file {
         out.parent().map(Path::to_owned).unwrap_or_default()
@@ -318,7 +307,7 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
     for t in 0..=last {
         let sim = robot
             .sim_view()
-            .ok_or_else(|| other("the robot is not simulated".into()))?;
+            .ok_or(RunError::NotSimulated { what: "a picture" })?;
         let value = match &actions {
             Actions::Logged {
                 log,

@@ -99,7 +99,9 @@ pub(crate) struct Panel<'a> {
 }
 
 fn draw_error(e: impl std::fmt::Display) -> RunError {
-    RunError::Other(format!("cannot draw a plot: {e}"))
+    RunError::Plot {
+        message: e.to_string(),
+    }
 }
 
 /// Draws the panels stacked vertically into one PNG.
@@ -533,11 +535,11 @@ pub fn channels_plot(
         .filter(|&r| log.time[r] >= from_seconds && log.time[r] <= from_seconds + seconds)
         .collect();
     if rows.len() < 2 {
-        return Err(RunError::Other(format!(
-            "the log {} has fewer than 2 rows between {from_seconds} s and {} s",
-            log.path.display(),
-            from_seconds + seconds
-        )));
+        return Err(RunError::FewRows {
+            log: log.path.clone(),
+            from: from_seconds,
+            to: from_seconds + seconds,
+        });
     }
     let channels = log.channel_names.len();
     let strip = 22u32;

@@ -235,8 +235,8 @@ pub fn best_static(
         return Ok(None);
     }
     let g = &g[..scored];
-    let (w, iterations) = eval::best_static_weights_cg(rows, g, 0.0, 1e-4, 200)
-        .map_err(|e| RunError::Other(format!("fitting the best static weights: {e}")))?;
+    let (w, iterations) =
+        eval::best_static_weights_cg(rows, g, 0.0, 1e-4, 200).map_err(RunError::BestStatic)?;
     let v_static: Vec<f64> = (0..scored).map(|t| rows.dot(t, &w)).collect();
     let v = &series.v[..scored];
     let window = (scored / scenario.record.checkpoints.max(1)).max(1);
@@ -674,12 +674,10 @@ pub fn evaluate_run_dir(run_dir: &Path) -> Result<RunEvaluation, RunError> {
         .iter()
         .find(|&&k| columns[k].is_none())
     {
-        return Err(RunError::Other(format!(
-            "{}: no column `pred:{}`: the run did not record that demon's prediction \
-             (`[record] predictions = false`), so it cannot be evaluated from its log",
-            log_path.display(),
-            scenario.demons[k].name
-        )));
+        return Err(RunError::PredictionNotRecorded {
+            log: log_path.clone(),
+            demon: scenario.demons[k].name.clone(),
+        });
     }
     let features = scenario.feature_function();
     let ticks = scenario.ticks;
