@@ -21,7 +21,8 @@ pub enum ScenarioError {
         origin: String,
         line: usize,
         column: usize,
-        problem: Problem,
+        /// Boxed: a scenario's errors are rare, its `Result`s everywhere.
+        problem: Box<Problem>,
     },
     #[error("cannot read scenario `{path}`: {source}")]
     Read {
@@ -72,7 +73,7 @@ pub enum Problem {
         table: &'static str,
         /// The key that picks the kind: `kind`, `event`.
         tag: &'static str,
-        kind: String,
+        kind: &'static str,
         key: String,
         /// The keys this kind takes besides those of every kind.
         takes: &'static [&'static str],
@@ -332,7 +333,7 @@ impl SourceText<'_> {
             origin: self.origin.to_owned(),
             line,
             column,
-            problem: problem.into(),
+            problem: Box::new(problem.into()),
         }
     }
 }

@@ -60,11 +60,11 @@ impl Kinds {
 
     /// The first of `keys` (with the spans of their values) that `kind` does not take and
     /// another kind does, with its problem.
-    pub fn check_keys<'k>(
+    pub fn misplaced_key<'k>(
         &self,
         kind: &Kind,
         keys: impl IntoIterator<Item = (&'k str, Range<usize>)>,
-    ) -> Result<(), (Range<usize>, Problem)> {
+    ) -> Option<(Range<usize>, Problem)> {
         for (key, span) in keys {
             if kind.keys.contains(&key) {
                 continue;
@@ -76,12 +76,12 @@ impl Kinds {
                 .map(|k| k.name)
                 .collect();
             if !owners.is_empty() {
-                return Err((
+                return Some((
                     span,
                     Problem::KeyNotOfKind {
                         table: self.table,
                         tag: self.tag,
-                        kind: kind.name.to_owned(),
+                        kind: kind.name,
                         key: key.to_owned(),
                         takes: kind.keys,
                         owners,
@@ -89,7 +89,7 @@ impl Kinds {
                 ));
             }
         }
-        Ok(())
+        None
     }
 }
 

@@ -315,9 +315,10 @@ impl Validator<'_> {
         kind: &Kind,
         (name, index): (&str, Option<usize>),
     ) -> Result2<()> {
-        kinds
-            .check_keys(kind, kinds::keys_of(self.doc, name, index))
-            .map_err(|(span, problem)| self.err(span, problem))
+        match kinds.misplaced_key(kind, kinds::keys_of(self.doc, name, index)) {
+            Some((span, problem)) => Err(self.err(span, problem)),
+            None => Ok(()),
+        }
     }
 
     /// The top-level walk: each table in the order its names are needed.

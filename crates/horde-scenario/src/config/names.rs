@@ -82,14 +82,12 @@ impl Validator<'_> {
 
     /// A count of at least 1.
     pub(super) fn at_least_one(&self, key: &str, v: &Spanned<i64>) -> Result2<u64> {
-        u64::try_from(*v.get_ref())
-            .ok()
-            .filter(|&n| n >= 1)
-            .ok_or_else(|| {
-                self.err(
-                    v.span(),
-                    Problem::not_allowed(key, v.get_ref(), "it must be ≥ 1"),
-                )
-            })
+        match u64::try_from(*v.get_ref()) {
+            Ok(n) if n >= 1 => Ok(n),
+            _ => Err(self.err(
+                v.span(),
+                Problem::not_allowed(key, v.get_ref(), "it must be ≥ 1"),
+            )),
+        }
     }
 }

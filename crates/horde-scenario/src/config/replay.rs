@@ -77,7 +77,7 @@ impl Validator<'_> {
             mu_column: r.mu_column.as_ref().map(|a| a.get_ref().clone()),
             keep_predictions: false,
         };
-        let log = LogData::read(&path, &options).map_err(|e| {
+        let log = LogData::read(path, &options).map_err(|e| {
             self.err(
                 at.clone(),
                 format!(
