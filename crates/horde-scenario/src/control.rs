@@ -206,15 +206,16 @@ fn goal_and_start(
     test: &ControlTest,
 ) -> Result<([f64; 2], [f64; 2]), RunError> {
     let goal = robot.landmark(&test.goal).ok_or_else(|| {
-        RunError::Other(format!(
-            "the robot's world has no landmark `{}` for the control test's goal",
-            test.goal
-        ))
+        RunError::NoLandmark {
+            landmark: test.goal.clone(),
+        }
     })?;
     let start = match test.start {
         Some(s) => s,
         None => robot.landmark("centre").ok_or_else(|| {
-            RunError::Other("the robot's world has no centre for the control test".into())
+            RunError::NoLandmark {
+                landmark: "centre".to_owned(),
+            }
         })?,
     };
     Ok((goal, start))
@@ -252,7 +253,9 @@ impl Observer for Episode<'_> {
         let pose = tr
             .robot
             .pose()
-            .ok_or_else(|| RunError::Other("the control test needs a simulated robot".into()))?;
+            .ok_or(RunError::NotSimulated {
+                what: "the control test",
+            })?;
         // The cumulant at `S_{t+1}`, with the features of `S_t` as the test always read it.
         let (cumulant, _) = cumulant_and_gamma(
             self.scenario,

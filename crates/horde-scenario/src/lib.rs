@@ -3,10 +3,11 @@
 //! ([`build_robot`]), runs the lockstep loop ([`run`]) and writes the log and reports
 //! ([`report`]). It may use every other room of the crate (DESIGN.md).
 //!
-//! The pipeline follows fd/uv: serde reads the file into a raw mirror of the TOML
-//! (`schema`), which [`parse`] resolves into a validated [`Scenario`] — every channel, action
-//! and demon name looked up, every number checked, the feature function and the Horde built
-//! once — or a [`ScenarioError`] that reads `file:line:col: what is wrong, what is allowed`.
+//! The pipeline follows fd/uv: serde reads the file into a raw mirror of the TOML (`Raw*`
+//! structs, one file per table), which [`parse`] resolves into a validated [`Scenario`] — every
+//! channel, action and demon name looked up, every number checked, the feature function and the
+//! Horde built once — or a [`ScenarioError`] that reads `file:line:col: what is wrong, what is
+//! allowed` (a mistyped name also says which valid one is nearest).
 //! Nothing is written before a scenario is valid.
 
 mod behaviour;
@@ -23,7 +24,6 @@ pub mod plot;
 pub mod policies;
 mod robots;
 mod runner;
-mod schema;
 
 mod action_event;
 mod adaptive;

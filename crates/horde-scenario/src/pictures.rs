@@ -165,24 +165,20 @@ struct Logged {
 /// log's actions (a run directory) or the behaviour's (a scenario file).
 pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>, RunError> {
     if options.at.is_empty() || options.views.is_empty() {
-        return Err(RunError::Other(
-            "nothing to draw: give at least one tick and one view".into(),
-        ));
+        return Err(RunError::NothingToDraw);
     }
     let is_run = source.is_dir();
     let (scenario, default_out) = snapshot_source(source)?;
     let last = *options.at.iter().max().expect("checked non-empty");
     if last > scenario.ticks {
-        return Err(RunError::Other(format!(
-            "tick {last} is past the end of `{}` ({} ticks)",
-            source.display(),
-            scenario.ticks
-        )));
+        return Err(RunError::TickPastEnd {
+            path: source.to_owned(),
+            tick: last,
+            ticks: scenario.ticks,
+        });
     }
     if options.demon.is_some() && !is_run {
-        return Err(RunError::Other(
-            "`--demon` colours the trail by a logged prediction: give a run directory".into(),
-        ));
+        return Err(RunError::DemonNeedsRun);
     }
     let logged = if is_run {
         Some(logged_actions(source, &scenario, options, last)?)
@@ -191,11 +187,9 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
             scenario.behaviour,
             super::behaviour::BehaviourSpec::Greedy { .. }
         ) {
-            return Err(RunError::Other(format!(
-                "scenario `{}` follows a control demon's greedy policy, which only its learning \
-                 can reproduce: run it, then render the run directory (its log's actions)",
-                scenario.name
-            )));
+            return Err(RunError::GreedyNotReplayable {
+                scenario: scenario.name.clone(),
+            });
         }
         None
     };
@@ -203,11 +197,10 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
     let out = options.out.clone().unwrap_or(default_out);
     let single_file = out.extension().is_some_and(|e| e == "png");
     if single_file && options.at.len() * options.views.len() > 1 {
-        return Err(RunError::Other(format!(
-            "`--out {}` names one PNG file, but {} pictures are asked for: give a directory",
-            out.display(),
-            options.at.len() * options.views.len()
-        )));
+        return Err(RunError::OneFileForMany {
+            out: out.to_owned(),
+            count: options.at.len() * options.views.len(),
+        });
     }
     let dir = if single_file {
         out.parent().map(Path::to_owned).unwrap_or_default()
@@ -239,10 +232,10 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
 fn snapshot_source(source: &Path) -> Result<(Scenario, PathBuf), RunError> {
     let (scenario, default_out) = if source.is_dir() {
         let run = RunFile::read(source).map_err(|e| {
-            RunError::Other(format!(
-                "`{}` is not a run directory: cannot read its run.json: {e}",
-                source.display()
-            ))
+            RunError::NotARunDirectory {
+                dir: source.to_owned(),
+                message: e.to_string(),
+            }
         })?;
         let overrides = Overrides {
             seed: Some(run.seed),
@@ -256,11 +249,9 @@ fn snapshot_source(source: &Path) -> Result<(Scenario, PathBuf), RunError> {
         (s, PathBuf::from("snapshots"))
     };
     if !matches!(scenario.robot, RobotSpec::Simulated { .. }) {
-        return Err(RunError::Other(format!(
-            "`{}` drives a replayed log, which has no world to draw: render the run that \
-             recorded it",
-            source.display()
-        )));
+        return Err(RunError::NoWorldToDraw {
+            path: source.to_owned(),
+        });
     }
     Ok((scenario, default_out))
 }
@@ -273,7 +264,6 @@ fn logged_actions(
     options: &SnapshotOptions,
     last: u64,
 ) -> Result<Logged, RunError> {
-    let other = RunError::Other;
     let log = LogData::read(
         &source.join("log.csv"),
         &ReadOptions {
@@ -281,18 +271,18 @@ fn logged_actions(
             ..ReadOptions::default()
         },
     )?;
-    let names = log.actions.as_ref().ok_or_else(|| {
-        other(format!(
-            "{}: the log records no actions",
-            log.path.display()
-        ))
-    })?;
+    let names = log
+        .actions
+        .as_ref()
+        .ok_or_else(|| RunError::NoActionsLogged {
+            log: log.path.clone(),
+        })?;
     if (log.len() as u64) <= last {
-        return Err(other(format!(
-            "{}: the log has {} rows, so no tick {last}",
-            log.path.display(),
-            log.len()
-        )));
+        return Err(RunError::LogTooShort {
+            log: log.path.clone(),
+            rows: log.len(),
+            tick: last,
+        });
     }
     let indices = names
         .iter()
@@ -301,7 +291,10 @@ fn logged_actions(
             scenario
                 .actions
                 .index_of(n)
-                .ok_or_else(|| other(format!("{}: unknown action `{n}`", log.path.display())))
+                .ok_or_else(|| RunError::UnknownLoggedAction {
+                    log: log.path.clone(),
+                    action: n.clone(),
+                })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let demon = match &options.demon {
@@ -310,16 +303,14 @@ fn logged_actions(
             log.prediction_names
                 .iter()
                 .position(|p| p == d)
-                .ok_or_else(|| {
-                    other(format!(
-                        "{}: no prediction of demon `{d}` is logged (logged: {})",
-                        log.path.display(),
-                        if log.prediction_names.is_empty() {
-                            "none".to_owned()
-                        } else {
-                            log.prediction_names.join(", ")
-                        }
-                    ))
+                .ok_or_else(|| RunError::PredictionNotLogged {
+                    log: log.path.clone(),
+                    demon: d.clone(),
+                    logged: if log.prediction_names.is_empty() {
+                        "none".to_owned()
+                    } else {
+                        log.prediction_names.join(", ")
+                    },
                 })?,
         ),
     };
@@ -386,7 +377,7 @@ impl Snapshots<'_> {
     ) -> Result<(), RunError> {
         let sim = robot
             .sim_view()
-            .ok_or_else(|| RunError::Other("the robot is not simulated".into()))?;
+            .ok_or(RunError::NotSimulated { what: "a picture" })?;
         let value = self
             .logged
             .and_then(|l| Some(l.log.predictions(t as usize)[l.demon?]));

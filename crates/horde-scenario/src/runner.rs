@@ -249,11 +249,9 @@ fn check_robot(scenario: &Scenario, robot: &dyn ScenarioRobot) -> Result<(), Run
     if !robot.legend().names().eq(scenario.legend.names())
         || robot.actions().names() != scenario.actions.names()
     {
-        return Err(RunError::Other(format!(
-            "robot `{}` does not have the channels and actions the scenario was validated \
-             against (the names or their order differ)",
-            robot.legend().robot()
-        )));
+        return Err(RunError::RobotMismatch {
+            robot: robot.legend().robot().to_owned(),
+        });
     }
     Ok(())
 }
