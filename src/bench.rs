@@ -1,5 +1,5 @@
-//! Nexting-shaped workloads for `horde bench` and the criterion benchmarks (SPEC §6 nexting,
-//! §7 figures to beat): the `critterbot-nexting` tile coding (6065 features, 457 active) of 53
+//! Nexting-shaped workloads for `horde bench` and the criterion benchmarks (thesis §5.3, the
+//! scaling experiment: 2160 demons updated in 55 ms a step): the `critterbot-nexting` tile coding (6065 features, 457 active) of 53
 //! channels that follow smooth random walks, and `demons` TD(λ) demons with λ = 0.9,
 //! α = 0.1/457 and γ ∈ {0, 0.8, 0.95, 0.9875}, whose cumulants are the 53 channels and then
 //! random non-bias features (the thesis's 2160 = (53 + 487) × 4).
@@ -13,7 +13,12 @@
 //! policy, a sensor and γ ∈ {0, 0.5, 0.8, 0.95} at random, each combination once, learned by
 //! GTD(λ) with λ = 0.9, α = (1 − λ)·0.05/‖x‖₁, α_h = 0.001 α, and monitored by RUPEE_vec with
 //! α_ĥ = 5α and β₀ = (1 − λ)·0.05/100.
+//!
+//! `horde bench` measures each [`Configuration`] in a process of its own
+//! ([`Configuration::measure_in_process`]), so that each one's peak memory is its own.
 
+use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
@@ -53,6 +58,163 @@ pub enum Implementation {
     Reference,
     /// [`FastHorde`].
     Fast,
+}
+
+impl Workload {
+    /// Every workload, in the order `horde bench` reports them.
+    pub const ALL: [Workload; 4] = [
+        Workload::NextingTd,
+        Workload::GibbsGtdRupee,
+        Workload::ConstantGtd,
+        Workload::GibbsGtdRupeeScalar,
+    ];
+
+    /// Its short name: `td`, `gtd`, `opm` or `gtd-scalar`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Workload::NextingTd => "td",
+            Workload::GibbsGtdRupee => "gtd",
+            Workload::ConstantGtd => "opm",
+            Workload::GibbsGtdRupeeScalar => "gtd-scalar",
+        }
+    }
+
+    /// The workload of a short name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|w| w.name() == name)
+    }
+
+    /// What its demons are, a line heading its part of a report.
+    pub fn title(self) -> &'static str {
+        match self {
+            Workload::NextingTd => {
+                "nexting-shaped TD(λ): 6065 features, 457 active, λ = 0.9, γ ∈ {0, 0.8, 0.95, 0.9875}"
+            }
+            Workload::GibbsGtdRupee => {
+                "GTD(λ) + RUPEE_vec, 300 Gibbs target policies, γ ∈ {0, 0.5, 0.8, 0.95}, μ = 1/7"
+            }
+            Workload::ConstantGtd => {
+                "off-policy many (thesis §8.4.1; 2.2 ms for 749 demons): GTD(λ), 5 constant-action \
+                 policies × 49 sensors × γ ∈ {0, 0.5, 0.8}, RUPEE_vec on γ = 0.8, μ = 1/7"
+            }
+            Workload::GibbsGtdRupeeScalar => {
+                "GTD(λ) + RUPEE_scalar, 300 Gibbs target policies, γ ∈ {0, 0.5, 0.8, 0.95}, μ = 1/7"
+            }
+        }
+    }
+}
+
+impl Implementation {
+    /// Its name: `reference` or `fast`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Implementation::Reference => "reference",
+            Implementation::Fast => "fast",
+        }
+    }
+
+    /// The implementation of a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Implementation::Reference, Implementation::Fast]
+            .into_iter()
+            .find(|i| i.name() == name)
+    }
+
+    /// Warm-up ticks, and the fewest and most ticks measured: the reference's ticks are slow.
+    fn ticks(self) -> (usize, usize, usize) {
+        match self {
+            Implementation::Reference => (3, 5, 200),
+            Implementation::Fast => (1000, 30, 5000),
+        }
+    }
+}
+
+/// Why a benchmark could not be measured.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BenchError {
+    #[error(transparent)]
+    Horde(#[from] HordeError),
+    #[error("cannot start `{program}` to measure: {source}")]
+    Start {
+        program: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("the {} measurement of {} {} demons failed: {stderr}",
+        .configuration.implementation.name(), .configuration.demons,
+        .configuration.workload.name())]
+    Failed {
+        configuration: Configuration,
+        stderr: String,
+    },
+    #[error("the {} measurement of {} {} demons printed no measurement: {source}",
+        .configuration.implementation.name(), .configuration.demons,
+        .configuration.workload.name())]
+    Unreadable {
+        configuration: Configuration,
+        source: serde_json::Error,
+    },
+}
+
+/// One thing to measure: an implementation on a number of demons of a workload, for at least
+/// `seconds`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Configuration {
+    pub workload: Workload,
+    pub implementation: Implementation,
+    pub demons: usize,
+    pub seconds: f64,
+}
+
+impl Configuration {
+    /// Measures it in this process, with the warm-up and tick counts of its implementation.
+    pub fn measure(&self) -> Result<Measurement, HordeError> {
+        let (warmup, min_ticks, max_ticks) = self.implementation.ticks();
+        measure(
+            self.workload,
+            self.implementation,
+            self.demons,
+            warmup,
+            min_ticks,
+            max_ticks,
+            self.seconds,
+        )
+    }
+
+    /// The arguments of `horde` that measure it and print the [`Measurement`] as JSON.
+    pub fn worker_arguments(&self) -> Vec<String> {
+        vec![
+            "bench".into(),
+            "--worker".into(),
+            format!("{}/{}", self.workload.name(), self.implementation.name()),
+            "--demons".into(),
+            self.demons.to_string(),
+            "--seconds".into(),
+            self.seconds.to_string(),
+        ]
+    }
+
+    /// Measures it in a new process of `horde` (the program `horde`), so that the peak memory
+    /// it reports is this configuration's alone.
+    pub fn measure_in_process(&self, horde: &Path) -> Result<Measurement, BenchError> {
+        let out = Command::new(horde)
+            .args(self.worker_arguments())
+            .output()
+            .map_err(|source| BenchError::Start {
+                program: horde.to_owned(),
+                source,
+            })?;
+        if !out.status.success() {
+            return Err(BenchError::Failed {
+                configuration: *self,
+                stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+            });
+        }
+        serde_json::from_slice(&out.stdout).map_err(|source| BenchError::Unreadable {
+            configuration: *self,
+            source,
+        })
+    }
 }
 
 /// One recorded tick of the synthetic stream.

@@ -21,10 +21,15 @@
 //! `percent`, `int`, `sci` or a number of significant digits (`3`, the default for numbers).
 //! A value the summary does not have is an error naming the experiment and the path: a row is
 //! never written with a number its command did not produce.
+//!
+//! [`reproduce`] runs each selected row's command (the `horde` program, so that the row's
+//! command is exactly what ran), then fills the table from each run's `summary.json`.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::process::{Command, ExitStatus};
+use std::time::Instant;
 
 use serde::Deserialize;
 use serde_json::Value;
@@ -36,6 +41,53 @@ pub enum ReproduceError {
     Table { file: String, message: String },
     #[error("experiment `{experiment}`: {message}")]
     Experiment { experiment: String, message: String },
+    #[error("`--only {name}`: no such experiment in `{table}`; allowed: {allowed}")]
+    UnknownExperiment {
+        name: String,
+        table: PathBuf,
+        allowed: String,
+    },
+    #[error("cannot {action} `{path}`")]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot start `{command}`")]
+    Start {
+        command: String,
+        source: std::io::Error,
+    },
+    #[error("experiment `{experiment}`: `{command}` failed ({status})")]
+    RunFailed {
+        experiment: String,
+        command: String,
+        status: ExitStatus,
+    },
+    #[error("experiment `{experiment}`: no `{summary}`: run it ({hint})")]
+    NotRun {
+        experiment: String,
+        summary: PathBuf,
+        hint: String,
+    },
+    #[error("`{path}` is not JSON")]
+    NotJson {
+        path: PathBuf,
+        source: serde_json::Error,
+    },
+    #[error("experiment `{experiment}`: its run wrote no `{plot}`")]
+    NoPlot { experiment: String, plot: PathBuf },
+}
+
+impl ReproduceError {
+    fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> Self {
+        let path = path.to_owned();
+        move |source| ReproduceError::Io {
+            action,
+            path,
+            source,
+        }
+    }
 }
 
 /// The whole `reproduction.toml`.
@@ -398,6 +450,256 @@ pub fn markdown(table: &Table, rows: &[Row], quick: bool) -> String {
         );
     }
     md
+}
+
+/// What [`reproduce`] is asked to do.
+#[derive(Clone, Debug)]
+pub struct ReproduceOptions {
+    /// The table's file, for messages.
+    pub table_file: PathBuf,
+    /// Run the short versions.
+    pub quick: bool,
+    /// Where each experiment's run directory goes; a directory that is run is replaced.
+    pub runs: PathBuf,
+    /// The directory of the Markdown file, where the plots are copied.
+    pub markdown_dir: PathBuf,
+    /// Only these experiments (by directory name); all when empty.
+    pub only: Vec<String>,
+    /// Run nothing: fill the table from the runs already there.
+    pub no_run: bool,
+    /// Rows without a run yet say so instead of stopping the table.
+    pub partial: bool,
+    /// The runs print errors only (`horde -q`).
+    pub quiet: bool,
+}
+
+/// What [`reproduce`] made.
+#[derive(Clone, Debug)]
+pub struct Reproduction {
+    pub rows: Vec<Row>,
+    /// The experiments that ran but failed a check they declare.
+    pub failed_checks: Vec<String>,
+}
+
+/// Runs the selected experiments of `table` with the program `horde` (telling `starting`
+/// each one's name and command first), then fills every row from its run's `summary.json`.
+pub fn reproduce(
+    table: &Table,
+    options: &ReproduceOptions,
+    horde: &Path,
+    starting: &mut dyn FnMut(&Experiment, &str),
+) -> Result<Reproduction, ReproduceError> {
+    let known: Vec<String> = table.experiment.iter().map(Experiment::dir_name).collect();
+    if let Some(name) = options.only.iter().find(|name| !known.contains(name)) {
+        return Err(ReproduceError::UnknownExperiment {
+            name: name.clone(),
+            table: options.table_file.clone(),
+            allowed: known.join(", "),
+        });
+    }
+    let mut done = Reproduction {
+        rows: Vec::new(),
+        failed_checks: Vec::new(),
+    };
+    for e in &table.experiment {
+        // A row that reads another row's run (`from`) runs nothing itself.
+        let owner = e
+            .from
+            .as_ref()
+            .and_then(|f| table.experiment.iter().find(|o| &o.dir_name() == f));
+        let run = Run::of(owner.unwrap_or(e), options);
+        let selected =
+            owner.is_none() && (options.only.is_empty() || options.only.contains(&e.dir_name()));
+        if selected && !options.no_run {
+            starting(e, &run.command);
+            if !run.execute(e, horde, options.quiet)? {
+                done.failed_checks.push(e.name.clone());
+            }
+        }
+        if let Some(row) = run.row(e, options)? {
+            done.rows.push(row);
+        }
+    }
+    Ok(done)
+}
+
+/// The run of one experiment: its directory and its command.
+struct Run<'a> {
+    /// The experiment whose run it is.
+    owner: &'a Experiment,
+    dir: PathBuf,
+    arguments: Vec<String>,
+    /// `horde ARGUMENTS`, as the table shows it.
+    command: String,
+    quick: bool,
+}
+
+impl<'a> Run<'a> {
+    fn of(owner: &'a Experiment, options: &ReproduceOptions) -> Self {
+        let dir = options.runs.join(owner.dir_name());
+        let arguments = owner.arguments(options.quick, &dir);
+        let command = format!("horde {}", arguments.join(" "));
+        Run {
+            owner,
+            dir,
+            arguments,
+            command,
+            quick: options.quick,
+        }
+    }
+
+    /// Where its wall time and exit code are kept.
+    fn timing_path(&self) -> PathBuf {
+        self.dir.join("reproduce.json")
+    }
+
+    /// `horde reproduce --only NAME`, the command that runs it.
+    fn hint(&self) -> String {
+        format!(
+            "`horde reproduce --only {}`{}",
+            self.owner.dir_name(),
+            if self.quick { " --quick" } else { "" }
+        )
+    }
+
+    /// Runs it into a fresh directory and keeps its timing; `false` when it failed a check it
+    /// declares (exit code 1).
+    fn execute(&self, e: &Experiment, horde: &Path, quiet: bool) -> Result<bool, ReproduceError> {
+        if self.dir.exists() {
+            std::fs::remove_dir_all(&self.dir).map_err(ReproduceError::io("clear", &self.dir))?;
+        }
+        if let Some(parent) = self.dir.parent() {
+            std::fs::create_dir_all(parent).map_err(ReproduceError::io("create", parent))?;
+        }
+        let started = Instant::now();
+        let mut child = Command::new(horde);
+        child.args(&self.arguments);
+        if quiet {
+            child.arg("-q");
+        }
+        let status = child.status().map_err(|source| ReproduceError::Start {
+            command: self.command.clone(),
+            source,
+        })?;
+        let seconds = started.elapsed().as_secs_f64();
+        let passed = match status.code() {
+            Some(0) => true,
+            Some(1) => false,
+            _ => {
+                return Err(ReproduceError::RunFailed {
+                    experiment: e.name.clone(),
+                    command: self.command.clone(),
+                    status,
+                });
+            }
+        };
+        let timing = serde_json::json!({
+            "command": self.command,
+            "wall_seconds": seconds,
+            "exit_code": status.code(),
+        });
+        let path = self.timing_path();
+        std::fs::write(&path, format!("{timing:#}")).map_err(ReproduceError::io("write", &path))?;
+        Ok(passed)
+    }
+
+    /// Experiment `e`'s row from this run's summary; `None` (with `partial`, a row saying so)
+    /// when it has not run.
+    fn row(
+        &self,
+        e: &Experiment,
+        options: &ReproduceOptions,
+    ) -> Result<Option<Row>, ReproduceError> {
+        let summary_path = self.dir.join("summary.json");
+        let Ok(text) = std::fs::read_to_string(&summary_path) else {
+            if !options.partial {
+                return Err(ReproduceError::NotRun {
+                    experiment: e.name.clone(),
+                    summary: summary_path,
+                    hint: Run::of(e, options).hint(),
+                });
+            }
+            return Ok(Some(Row {
+                experiment: e.clone(),
+                twin: format!("not run yet ({})", self.hint()),
+                plot: None,
+                command: self.command.clone(),
+                wall_seconds: f64::NAN,
+            }));
+        };
+        let summary: Value =
+            serde_json::from_str(&text).map_err(|source| ReproduceError::NotJson {
+                path: summary_path,
+                source,
+            })?;
+        let timing: Value = std::fs::read_to_string(self.timing_path())
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default();
+        let twin = twin_cell(e, &summary)?;
+        let plot = match &e.plot {
+            None => None,
+            Some(p) => Some(self.copy_plot(e, p, options)?),
+        };
+        Ok(Some(Row {
+            experiment: e.clone(),
+            twin,
+            plot,
+            command: timing["command"]
+                .as_str()
+                .unwrap_or(&self.command)
+                .to_owned(),
+            wall_seconds: timing["wall_seconds"].as_f64().unwrap_or(f64::NAN),
+        }))
+    }
+
+    /// Copies the run's `plot` beside the Markdown, so that the table and its pictures can be
+    /// committed together (run directories are not); its path relative to the Markdown.
+    fn copy_plot(
+        &self,
+        e: &Experiment,
+        plot: &str,
+        options: &ReproduceOptions,
+    ) -> Result<PathBuf, ReproduceError> {
+        let path = self.dir.join(plot);
+        if !path.exists() {
+            return Err(ReproduceError::NoPlot {
+                experiment: e.name.clone(),
+                plot: path,
+            });
+        }
+        let folder = format!("reproduction{}", if options.quick { "-quick" } else { "" });
+        let name = format!(
+            "{}-{}",
+            e.dir_name(),
+            path.file_name()
+                .map_or_else(|| "plot.png".into(), |f| f.to_string_lossy().into_owned())
+        );
+        let copy_dir = options.markdown_dir.join(&folder);
+        std::fs::create_dir_all(&copy_dir).map_err(ReproduceError::io("create", &copy_dir))?;
+        std::fs::copy(&path, copy_dir.join(&name)).map_err(ReproduceError::io("copy", &path))?;
+        Ok(PathBuf::from(folder).join(name))
+    }
+}
+
+/// The twin's cell: the row's template filled from the summary, and the checks the run failed.
+fn twin_cell(e: &Experiment, summary: &Value) -> Result<String, ReproduceError> {
+    let mut twin = fill(&e.name, &e.twin, summary)?;
+    if summary["passed"] == Value::Bool(false) {
+        let failed: Vec<&str> = summary["checks"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter(|c| c["passed"] == Value::Bool(false))
+            .filter_map(|c| c["check"].as_str())
+            .collect();
+        twin.push_str(&format!(
+            " — **the run failed its check{} {}**",
+            if failed.len() == 1 { "" } else { "s" },
+            failed.join(", ")
+        ));
+    }
+    Ok(twin)
 }
 
 #[cfg(test)]

@@ -169,13 +169,14 @@ fn gtd0_outcome(mut learner: Gtd, seed: u64, use_h_star: bool) -> Outcome {
 /// most 10.62 against ‖w_0‖ = 10.34). This mirrors thesis Fig. 7.6 ("GTD(0) with
 /// learned h did not diverge"). The weights do not go to 0: the MSPBE vanishes on a whole
 /// affine set of weights (A is singular), and TDC stops on it where it first meets it.
-#[test]
-fn gtd0_with_learned_h_minimises_the_mspbe() {
+/// On every seed, GTD(0) `learner` (with h = h* when `use_h_star`) brings the RMSPBE down by
+/// more than a factor 100 while ‖w‖ stays below 1.5 ‖w_0‖; `label` names it in the printout.
+fn assert_gtd0_minimises(label: &str, learner: fn() -> Gtd, use_h_star: bool) {
     for seed in SEEDS {
-        let out = gtd0_outcome(gtd(0.005, 0.05, 0.0), seed, false);
+        let out = gtd0_outcome(learner(), seed, use_h_star);
         let factor = out.initial / out.final_rmspbe;
         println!(
-            "GTD(0), α = 0.005, α_h = 0.05, seed {seed}: RMSPBE {:.3} → {:.3e} (÷{factor:.0}), max ‖w‖ = {:.2}",
+            "{label}, seed {seed}: RMSPBE {:.3} → {:.3e} (÷{factor:.0}), max ‖w‖ = {:.2}",
             out.initial, out.final_rmspbe, out.max_norm
         );
         assert!(factor > 100.0, "seed {seed}: RMSPBE fell only ÷{factor}");
@@ -186,25 +187,26 @@ fn gtd0_with_learned_h_minimises_the_mspbe() {
     }
 }
 
+#[test]
+fn gtd0_with_learned_h_minimises_the_mspbe() {
+    assert_gtd0_minimises(
+        "GTD(0), α = 0.005, α_h = 0.05",
+        || gtd(0.005, 0.05, 0.0),
+        false,
+    );
+}
+
 /// GTD(0) with its secondary weights replaced by their exact value h*(w_t) = C⁺(b − Aw_t) before
 /// each update (thesis §7.2.2, Fig. 7.6, best α = 0.025): stable too, and it brings the RMSPBE
 /// down by more than a factor 100 within 5000 steps on every seed (measured: ÷1117, RMSPBE
 /// 0.0074, on all five seeds; ‖w‖ never rises above ‖w_0‖).
 #[test]
 fn gtd0_with_exact_h_star_minimises_the_mspbe() {
-    for seed in SEEDS {
-        let out = gtd0_outcome(gtd(0.025, 0.0, 0.0), seed, true);
-        let factor = out.initial / out.final_rmspbe;
-        println!(
-            "GTD(0) with h = h*, α = 0.025, seed {seed}: RMSPBE {:.3} → {:.3e} (÷{factor:.0}), max ‖w‖ = {:.2}",
-            out.initial, out.final_rmspbe, out.max_norm
-        );
-        assert!(factor > 100.0, "seed {seed}: RMSPBE fell only ÷{factor}");
-        assert!(
-            out.max_norm < 1.5 * norm(&BAIRD_INITIAL_WEIGHTS),
-            "seed {seed}"
-        );
-    }
+    assert_gtd0_minimises(
+        "GTD(0) with h = h*, α = 0.025",
+        || gtd(0.025, 0.0, 0.0),
+        true,
+    );
 }
 
 /// GTD(λ = 0.9) is unstable on Baird (thesis §7.2.2, Fig. 7.7: "highly erratic performance"):

@@ -2,39 +2,16 @@
 //! 2 bad input), `file:line:col` messages for broken scenarios with nothing written, and the
 //! files a run leaves behind.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::OnceLock;
 
-fn horde(args: &[&str]) -> Output {
-    horde_in(&root(), args)
-}
-
-/// `horde ARGS` run from `dir`.
-fn horde_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_horde"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("the horde binary runs")
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("an exit code")
-}
+use common::{
+    code, horde, horde_in, one_demon, output_text, pen_file_scenario, read_summary, root, run_into,
+    stderr, stdout,
+};
 
 /// One run of the replay demo, shared by the tests of this file.
 fn demo_run() -> &'static Path {
@@ -42,13 +19,8 @@ fn demo_run() -> &'static Path {
     let (_, out) = RUN.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("demo");
-        let o = horde(&[
-            "run",
-            "scenarios/replay-demo.toml",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+        let o = run_into("scenarios/replay-demo.toml", &out);
+        assert_eq!(code(&o), 0, "{}", output_text(&o));
         (dir, out)
     });
     out
@@ -169,8 +141,7 @@ fn a_replay_run_writes_its_log_summary_and_metrics() {
     ] {
         assert!(out.join(file).is_file(), "{file} is written");
     }
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     for key in [
         "scenario",
         "seed",
@@ -285,8 +256,7 @@ fn eval_of_a_run_directory_gives_the_runs_numbers() {
     let o = horde(&["eval", run.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let out = stdout(&o);
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(run.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&run);
     let last = summary["checkpoints"].as_array().unwrap().last().unwrap()["median_nmse"]
         .as_f64()
         .unwrap();
@@ -338,8 +308,7 @@ fn a_killed_run_is_readable_up_to_its_last_full_row_and_the_cut_is_reported() {
         "{}",
         stderr(&o)
     );
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(again.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&again);
     assert_eq!(summary["ticks"], 2999);
     // Its rows are the original run's rows, predictions included, up to the cut.
     let replayed = std::fs::read_to_string(again.join("log.csv")).unwrap();
@@ -384,15 +353,9 @@ fn a_runaway_prediction_is_reported_as_diverged_and_spares_the_others() {
         let name = if wild { "wild.toml" } else { "calm.toml" };
         let path = write_scenario(tmp.path(), name, "length = { ticks = 800 }", &demons(wild));
         let out = tmp.path().join(name.replace(".toml", ""));
-        let o = horde(&[
-            "run",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = run_into(&path, &out);
         assert_eq!(code(&o), 0, "{}", stderr(&o));
-        let summary: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        let summary: serde_json::Value = read_summary(&out);
         if wild {
             assert_eq!(summary["diverged"], 1, "{:#}", summary["diverged_demons"]);
             let d = &summary["diverged_demons"][0];
@@ -434,21 +397,15 @@ median_nmse_at_most = 0.0001
 "#,
     );
     let out = tmp.path().join("out");
-    let o = horde(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code(&o), 1, "{}{}", stdout(&o), stderr(&o));
+    let o = run_into(&path, &out);
+    assert_eq!(code(&o), 1, "{}", output_text(&o));
     assert!(
         stdout(&o).contains("check median_nmse_at_most"),
         "{}",
         stdout(&o)
     );
     assert!(stdout(&o).contains("FAILED"), "{}", stdout(&o));
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     assert_eq!(summary["passed"], false);
     assert_eq!(summary["ticks"], 500);
 }
@@ -535,35 +492,24 @@ alpha_h = 0.01
     assert_eq!(code(&o), 0, "{}", stderr(&o));
 }
 
+/// A scenario on the simulated Create, random behaviour and one demon, ticking every `period`.
+fn create_scenario(dir: &Path, period: &str) -> PathBuf {
+    let path = dir.join("create.toml");
+    let text = format!(
+        "length = {{ ticks = 100 }}\ncontrol_period = {period}\n[robot]\nkind = \"create\"\n\
+         [behaviour]\nkind = \"random\"\npersistence = 0.5\n{}",
+        one_demon("voltage", "BatteryVoltage")
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 #[test]
 fn the_simulated_create_runs_a_scenario() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = tmp.path().join("create.toml");
-    std::fs::write(
-        &path,
-        r#"length = { ticks = 100 }
-control_period = 0.03
-[robot]
-kind = "create"
-[behaviour]
-kind = "random"
-persistence = 0.5
-[features]
-groups = [{ inputs = ["BatteryVoltage"], intervals = 4, tilings = 2 }]
-[[demons]]
-name = "voltage"
-cumulant = { channel = "BatteryVoltage" }
-gamma = 0.5
-"#,
-    )
-    .unwrap();
+    let path = create_scenario(tmp.path(), "0.03");
     let out = tmp.path().join("out");
-    let o = horde(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run_into(&path, &out);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
     assert_eq!(log.lines().count(), 102, "a header and 101 rows");
@@ -575,50 +521,19 @@ gamma = 0.5
 #[test]
 fn eval_of_a_run_with_a_pen_file_and_world_events_replays_its_log() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("scenarios");
-    std::fs::create_dir(&dir).unwrap();
-    std::fs::copy(root().join("assets/pen.toml"), dir.join("my-pen.toml")).unwrap();
-    let path = dir.join("world.toml");
-    std::fs::write(
-        &path,
-        r#"length = { ticks = 300 }
-[robot]
-kind = "critterbot"
-[behaviour]
-kind = "random"
-persistence = 0.5
-[world]
-pen = "my-pen.toml"
-[[world.lamp]]
-name = "lamp"
-intensity = 300.0
-[features]
-groups = [{ inputs = ["Light0"], intervals = 4, tilings = 2 }]
-[[demons]]
-name = "light"
-cumulant = { channel = "Light0" }
-gamma = 0.5
-[[events]]
-tick = 100
-event = "lamp_off"
-[record]
-checkpoints = 3
-"#,
-    )
-    .unwrap();
+    let path = pen_file_scenario(
+        tmp.path(),
+        300,
+        "[[world.lamp]]\nname = \"lamp\"\nintensity = 300.0\n",
+        "[[events]]\ntick = 100\nevent = \"lamp_off\"\n[record]\ncheckpoints = 3\n",
+    );
     let out = tmp.path().join("run");
-    let o = horde(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run_into(&path, &out);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     // Evaluated from a directory where `my-pen.toml` is not.
     let o = horde_in(tmp.path(), &["eval", out.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     let last = summary["checkpoints"].as_array().unwrap().last().unwrap()["median_nmse"]
         .as_f64()
         .unwrap();
@@ -630,32 +545,9 @@ checkpoints = 3
 #[test]
 fn a_create_period_off_its_15_ms_cycle_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = tmp.path().join("create.toml");
-    std::fs::write(
-        &path,
-        r#"length = { ticks = 100 }
-control_period = 0.02
-[robot]
-kind = "create"
-[behaviour]
-kind = "random"
-persistence = 0.5
-[features]
-groups = [{ inputs = ["BatteryVoltage"], intervals = 4, tilings = 2 }]
-[[demons]]
-name = "voltage"
-cumulant = { channel = "BatteryVoltage" }
-gamma = 0.5
-"#,
-    )
-    .unwrap();
+    let path = create_scenario(tmp.path(), "0.02");
     let out = tmp.path().join("out");
-    let o = horde(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run_into(&path, &out);
     assert_eq!(code(&o), 2);
     let err = stderr(&o);
     assert!(
@@ -666,7 +558,7 @@ gamma = 0.5
     assert!(!out.exists());
 }
 
-/// CI's nexting run (SPEC §6 nexting, thesis Fig. 5.6): 2160 TD(λ) demons for 10 simulated
+/// CI's nexting run (thesis §5.3–5.4, Fig. 5.6): 2160 TD(λ) demons for 10 simulated
 /// minutes of wall following on the simulated Critterbot. The scenario's own check requires the
 /// median demon to explain at least half of its target's variance at the end (exit 1 if not);
 /// the thesis's robot reached 71 % after 30 minutes.
@@ -674,17 +566,10 @@ gamma = 0.5
 fn nexting_ci_learns_on_the_simulated_critterbot() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("nexting-ci");
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let o = horde(&[
-        "run",
-        root.join("scenarios/nexting-ci.toml").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    println!("{}", String::from_utf8_lossy(&o.stdout));
+    let o = run_into("scenarios/nexting-ci.toml", &out);
+    println!("{}", stdout(&o));
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     assert_eq!(summary["demons"], 2160);
     assert_eq!(summary["fast_demons"], 2160);
     assert_eq!(summary["diverged"], 0);
@@ -703,7 +588,7 @@ fn nexting_ci_learns_on_the_simulated_critterbot() {
     );
 }
 
-/// CI's light-seeking run (SPEC §6 light seeking, thesis §6.3 and Fig. 6.8): a Greedy-GQ(λ)
+/// CI's light-seeking run (thesis §6.3 and Fig. 6.8): a Greedy-GQ(λ)
 /// control demon learns off-policy from 8000 steps of random behaviour on the simulated
 /// Critterbot, then its greedy policy drives eight episodes from the centre facing away from the
 /// lamp, and random behaviour drives the same eight. The thesis's policy reached the light and
@@ -714,19 +599,10 @@ fn nexting_ci_learns_on_the_simulated_critterbot() {
 fn light_seeking_ci_reaches_the_lamp_and_random_behaviour_does_not() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("light-seeking-ci");
-    let o = horde(&[
-        "run",
-        root()
-            .join("scenarios/light-seeking-ci.toml")
-            .to_str()
-            .unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    println!("{}", String::from_utf8_lossy(&o.stdout));
+    let o = run_into("scenarios/light-seeking-ci.toml", &out);
+    println!("{}", stdout(&o));
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     let control = &summary["control"];
     let greedy = control["greedy_successes"].as_u64().unwrap();
     let random = control["behaviour_successes"].as_u64().unwrap();
@@ -777,23 +653,17 @@ fn light_seeking_ci_reaches_the_lamp_and_random_behaviour_does_not() {
     assert!(out.join("control.png").is_file());
 }
 
-/// CI's bump-imminence run (SPEC §6, thesis §6.2.2): the simulated Create drives forward and
+/// CI's bump-imminence run (thesis §6.2.2): the simulated Create drives forward and
 /// backward at random for 2 simulated minutes, bumping into the east wall now and then, while
 /// four GTD(λ) demons learn how imminent a bump is under the forward policy.
 #[test]
 fn create_bump_ci_runs_on_the_simulated_create() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("create-bump-ci");
-    let o = horde(&[
-        "run",
-        "scenarios/create-bump-ci.toml",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run_into("scenarios/create-bump-ci.toml", &out);
     println!("{}", stdout(&o));
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     assert_eq!(summary["robot"], "create");
     assert_eq!(summary["demons"], 4);
     assert_eq!(summary["diverged"], 0);
@@ -901,8 +771,7 @@ fn realtime_paces_the_ticks_to_the_control_period() {
     assert!(matches!(code(&o), 0 | 1), "{}", stderr(&o));
     assert!(took >= 0.5, "5 ticks of 0.1 s take at least 0.5 s: {took}");
     assert!(stdout(&o).contains("overruns: "), "{}", stdout(&o));
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     assert_eq!(summary["ticks"], 5);
     assert!(summary["overruns"].as_u64().unwrap() <= 5);
 }
@@ -954,7 +823,7 @@ twin = "{ticks:int} ticks"
         horde(&a.iter().map(String::as_str).collect::<Vec<_>>())
     };
     let o = run(&["-q"]);
-    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(code(&o), 0, "{}", output_text(&o));
     let summary: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(runs.join("replay-demo/summary.json")).unwrap(),
     )

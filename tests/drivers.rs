@@ -2,6 +2,8 @@
 //! same trait"): over a pseudo-terminal and over TCP, a kinematic Create behind the port.
 //! Everything runs in real time at the Create's 15 ms cycle, so each test lasts a second or two.
 
+mod common;
+
 use std::net::{TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -121,27 +123,10 @@ fn tcp_driver(addr: &str, options: CreateDriverOptions) -> CreateDriver {
 /// The end-to-end check: driver ↔ pseudo-terminal ↔ the simulated Create.
 #[test]
 fn driver_over_a_pseudo_terminal_moves_the_simulated_create() {
-    let (master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
-    let path = serialport::SerialPort::name(&slave).expect("the slave's path");
-    drop(slave);
     let robot = SimCreate::in_rlai_pen(SimConfig::create(3)).unwrap();
     let start = robot.pose();
-    let mut twin = VirtualCreate::new(
-        robot,
-        VirtualCreateOptions {
-            wait_after_hangup: true,
-            ..VirtualCreateOptions::default()
-        },
-    )
-    .unwrap();
-    let status = twin.status();
-    let stop = Arc::new(AtomicBool::new(false));
-    let s = Arc::clone(&stop);
-    let server = std::thread::spawn(move || {
-        let mut master = master;
-        twin.serve(&mut master, &s).unwrap();
-        twin
-    });
+    let twin = PtyTwin::start(robot);
+    let path = twin.path.clone();
 
     let mut driver = CreateDriver::connect(
         Box::new(SerialLink::new(path.clone(), 57_600)),
@@ -197,8 +182,7 @@ fn driver_over_a_pseudo_terminal_moves_the_simulated_create() {
     assert_eq!(report.stream_errors, 0, "{:?}", report.events);
     drop(driver);
 
-    stop.store(true, Ordering::SeqCst);
-    let twin = server.join().unwrap();
+    let twin = twin.finish();
     let pose = twin.robot().pose();
     // The twin moved about as far as the driver measured (the odometry is the twin's wheel
     // encoders, which slip a little on the simulated floor) and turned left.
@@ -208,7 +192,7 @@ fn driver_over_a_pseudo_terminal_moves_the_simulated_create() {
         "{start:?} → {pose:?}: {moved} mm, the driver measured {distance} mm"
     );
     assert!(pose.theta - start.theta > 0.05, "{start:?} → {pose:?}");
-    let status = status.lock().unwrap().clone();
+    let status = twin.status().lock().unwrap().clone();
     assert!(status.drive_commands.iter().any(|(_, c)| *c
         == oi::Command::DriveDirect {
             right: 200,
@@ -424,7 +408,7 @@ impl<R: Robot + 'static> Drop for PtyTwin<R> {
 }
 
 fn scenarios() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+    common::root().join("scenarios")
 }
 
 /// `scenarios/bump-imminence-serial.toml` with its `[robot]` section replaced by `robot`.
@@ -445,6 +429,25 @@ fn bump_scenario(robot: &str, ticks: u64) -> horde_twin::scenario::Scenario {
     .unwrap()
 }
 
+/// Runs `scenario` into `run` in a new temporary directory: the directory, the run's
+/// directory and the outcome.
+fn run_in_tmp(
+    scenario: &horde_twin::scenario::Scenario,
+) -> (
+    tempfile::TempDir,
+    std::path::PathBuf,
+    Result<horde_twin::scenario::RunOutcome, horde_twin::scenario::RunError>,
+) {
+    let tmp = tempfile::tempdir().unwrap();
+    let options = horde_twin::scenario::RunOptions {
+        out: tmp.path().join("run"),
+        realtime: false,
+    };
+    let outcome =
+        horde_twin::scenario::run(scenario, &options, &mut horde_twin::scenario::NoProgress);
+    (tmp, options.out, outcome)
+}
+
 #[test]
 fn a_learning_scenario_runs_through_the_driver_and_a_pseudo_terminal() {
     // The simulated Create 0.33 m from the pen's east wall, facing it: it bumps within the run.
@@ -457,17 +460,11 @@ fn a_learning_scenario_runs_through_the_driver_and_a_pseudo_terminal() {
         ),
         150,
     );
-    let out = tempfile::tempdir().unwrap();
-    let options = horde_twin::scenario::RunOptions {
-        out: out.path().join("run"),
-        realtime: false,
-    };
-    let outcome =
-        horde_twin::scenario::run(&scenario, &options, &mut horde_twin::scenario::NoProgress)
-            .expect("the run goes through driver, pseudo-terminal and twin");
+    let (_tmp, out, outcome) = run_in_tmp(&scenario);
+    let outcome = outcome.expect("the run goes through driver, pseudo-terminal and twin");
     assert_eq!(outcome.summary.ticks, 150);
     let log = horde_twin::scenario::log::LogData::read(
-        &options.out.join("log.csv"),
+        &out.join("log.csv"),
         &horde_twin::scenario::log::ReadOptions {
             keep_predictions: true,
             ..Default::default()
@@ -502,14 +499,8 @@ fn a_learning_scenario_runs_through_the_driver_and_a_pseudo_terminal() {
 #[test]
 fn the_same_scenario_runs_on_the_simulated_create_directly() {
     let scenario = bump_scenario("[robot]\nkind = \"create\"\n", 300);
-    let out = tempfile::tempdir().unwrap();
-    let options = horde_twin::scenario::RunOptions {
-        out: out.path().join("run"),
-        realtime: false,
-    };
-    let outcome =
-        horde_twin::scenario::run(&scenario, &options, &mut horde_twin::scenario::NoProgress)
-            .unwrap();
+    let (_tmp, _, outcome) = run_in_tmp(&scenario);
+    let outcome = outcome.unwrap();
     assert_eq!(outcome.summary.ticks, 300);
     assert_eq!(outcome.summary.diverged, 0);
     assert!(outcome.passed());

@@ -1,10 +1,9 @@
-//! Thesis §8.4.1–8.4.2 ("off-policy many", SPEC §6): off-policy GTD(λ) demons on the simulated
+//! Thesis §8.4.1–8.4.2 ("off-policy many"): off-policy GTD(λ) demons on the simulated
 //! Critterbot, measured on interspersed on-policy test excursions (the thesis's Algorithm 1),
 //! and their RUPEE against the excursion error. Runs `scenarios/off-policy-many-ci.toml` as a
 //! user does and checks what the run measured.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
 use horde_twin::horde::features::{self, ChannelRange};
 use horde_twin::horde::{
@@ -12,9 +11,7 @@ use horde_twin::horde::{
     Termination,
 };
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use common::{code, horde, read_summary, root, run_into, stderr, stdout};
 
 /// The CI run: 735 demons (5 constant-action policies × 49 sensors × γ ∈ {0, 0.5, 0.8}), random
 /// behaviour with persistence 0.5 and test excursions. Checks the mechanics of Algorithm 1 on
@@ -27,28 +24,10 @@ fn root() -> PathBuf {
 fn off_policy_many_ci_measures_off_policy_demons_on_test_excursions() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("off-policy-many-ci");
-    let o = Command::new(env!("CARGO_BIN_EXE_horde"))
-        .args([
-            "run",
-            root()
-                .join("scenarios/off-policy-many-ci.toml")
-                .to_str()
-                .unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("the horde binary runs");
-    println!("{}", String::from_utf8_lossy(&o.stdout));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let o = run_into("scenarios/off-policy-many-ci.toml", &out);
+    println!("{}", stdout(&o));
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let summary = read_summary(&out);
     assert_eq!(summary["demons"], 735);
     assert_eq!(
         summary["fast_demons"], 735,
@@ -283,11 +262,8 @@ fn bad_excursion_settings_are_refused_with_their_position() {
         let line = text.lines().position(|l| l.contains(at)).unwrap() + 1;
         let path = tmp.path().join(format!("bad-{k}.toml"));
         std::fs::write(&path, &text).unwrap();
-        let o = Command::new(env!("CARGO_BIN_EXE_horde"))
-            .args(["check", path.to_str().unwrap()])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
+        let o = horde(&["check", path.to_str().unwrap()]);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{to}: {err}");
         assert!(
             err.contains(&format!("bad-{k}.toml:{line}:")),

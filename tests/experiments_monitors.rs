@@ -7,39 +7,16 @@
 //! - UDE and adaptive behaviour (§9.2, Algorithm 2, Figs. 9.5–9.6): a load is put on the
 //!   simulated Create, the rotation demon's UDE jumps, and the adaptive behaviour rotates more.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use std::path::Path;
+
+use common::{code, output_text, read_summary, root, stderr};
 
 /// Runs `scenarios/NAME.toml` into `out` and returns its exit code and output.
 fn run(name: &str, out: &Path) -> (i32, String) {
-    let o: Output = Command::new(env!("CARGO_BIN_EXE_horde"))
-        .args([
-            "run",
-            root()
-                .join(format!("scenarios/{name}.toml"))
-                .to_str()
-                .unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .current_dir(root())
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("the horde binary runs");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    (o.status.code().expect("an exit code"), text)
-}
-
-fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    let o = common::run_into(root().join(format!("scenarios/{name}.toml")), out);
+    (code(&o), output_text(&o))
 }
 
 /// `monitors.csv`: its header and its rows of numbers (empty cells as NaN).
@@ -84,7 +61,7 @@ fn rupee_falls_jumps_when_the_weights_are_negated_and_falls_again() {
     let out = tmp.path().join("rupee-scale-ci");
     let (code, text) = run("rupee-scale-ci", &out);
     println!("{text}");
-    let s = summary(&out);
+    let s = read_summary(&out);
     assert_eq!(code, 0, "{text}\n{:#}", s["checks"]);
     assert_eq!(s["demons"], 300);
     assert_eq!(
@@ -144,7 +121,7 @@ fn the_rotation_demons_ude_jumps_with_the_load_and_the_robot_rotates() {
     let out = tmp.path().join("ude-behaviour-ci");
     let (code, text) = run("ude-behaviour-ci", &out);
     println!("{text}");
-    let s = summary(&out);
+    let s = read_summary(&out);
     assert_eq!(code, 0, "{text}\n{:#}", s["checks"]);
     assert_eq!(s["robot"], "create");
     assert_eq!(s["diverged"], 0);
@@ -293,17 +270,8 @@ fn bad_monitor_behaviour_and_generator_keys_are_refused_with_their_position() {
         let path = tmp.path().join(format!("case-{k}.toml"));
         std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
         let out = tmp.path().join(format!("out-{k}"));
-        let o = Command::new(env!("CARGO_BIN_EXE_horde"))
-            .args([
-                "run",
-                path.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .env_remove("RUST_LOG")
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
+        let o = common::run_into(&path, &out);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
         let position = format!("case-{k}.toml:");
         assert!(err.contains(&position), "case {k}: {err}");

@@ -1,42 +1,32 @@
-//! The prediction experiments of thesis §6.1 and §6.2 (SPEC §6 "terminations",
-//! "time-to-obstacle / time-to-stop", "bump imminence"), each through the `horde` binary on its
+//! The prediction experiments of thesis §6.1 and §6.2 (terminations, time to obstacle and to
+//! stop, bump imminence), each through the `horde` binary on its
 //! `-ci` scenario, with its qualitative result checked on the run just made from the numbers the
 //! scenario's `[[measures]]` wrote into `summary.json`.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn horde(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_horde"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("the horde binary runs")
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+use common::{code, horde, output_text, read_summary, root, stderr, stdout};
 
 /// Runs `args`, asserts exit code 0 and returns the summary of `out`.
 fn run(args: &[&str], out: &Path) -> Value {
     let o = horde(args);
-    println!("{}", text(&o.stdout));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}{}",
-        text(&o.stdout),
-        text(&o.stderr)
-    );
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    println!("{}", stdout(&o));
+    assert_eq!(code(&o), 0, "{}", output_text(&o));
+    read_summary(out)
+}
+
+/// Runs `scenarios/NAME.toml` into the directory `NAME` of a new temporary directory: that
+/// directory (the run lasts as long as it), the run's directory and its summary.
+fn run_ci(name: &str) -> (tempfile::TempDir, PathBuf, Value) {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join(name);
+    let scenario = format!("scenarios/{name}.toml");
+    let summary = run(&["run", &scenario, "--out", out.to_str().unwrap()], &out);
+    (tmp, out, summary)
 }
 
 fn number(v: &Value, path: &str) -> f64 {
@@ -57,18 +47,8 @@ fn number(v: &Value, path: &str) -> f64 {
 /// Light3 saturation"). The replay must learn exactly what the live run learned.
 #[test]
 fn terminations_ci_learns_the_three_questions_from_a_recorded_log() {
-    let tmp = tempfile::tempdir().unwrap();
-    let live = tmp.path().join("live");
+    let (tmp, live, live_summary) = run_ci("terminations-ci");
     let replayed = tmp.path().join("replayed");
-    let live_summary = run(
-        &[
-            "run",
-            "scenarios/terminations-ci.toml",
-            "--out",
-            live.to_str().unwrap(),
-        ],
-        &live,
-    );
     let log = live.join("log.csv");
     let summary = run(
         &[
@@ -134,17 +114,7 @@ fn terminations_ci_learns_the_three_questions_from_a_recorded_log() {
 /// so its level is printed, not checked.)
 #[test]
 fn time_to_stop_ci_readapts_after_each_change_of_floor() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("time-to-stop-ci");
-    let summary = run(
-        &[
-            "run",
-            "scenarios/time-to-stop-ci.toml",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &out,
-    );
+    let (_tmp, out, summary) = run_ci("time-to-stop-ci");
     let t = &summary["time_to_stop"];
     println!("{}", serde_json::to_string_pretty(t).unwrap());
     let segments = t["segments"].as_array().unwrap();
@@ -182,17 +152,7 @@ fn time_to_stop_ci_readapts_after_each_change_of_floor() {
 /// ticks, and it must be shorter near the wall than in the middle of the pen, as the time is.
 #[test]
 fn time_to_obstacle_prediction_tracks_the_time_to_the_wall() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("time-to-obstacle");
-    let summary = run(
-        &[
-            "run",
-            "scenarios/time-to-obstacle.toml",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &out,
-    );
+    let (_tmp, out, summary) = run_ci("time-to-obstacle");
     let t = &summary["time_to_obstacle"];
     println!("{}", serde_json::to_string_pretty(t).unwrap());
     let second_half = number(t, "all.nmse_second_half");
@@ -219,17 +179,7 @@ fn time_to_obstacle_prediction_tracks_the_time_to_the_wall() {
 /// demon of both bumpers.
 #[test]
 fn bump_prediction_rises_near_the_wall_and_falls_away_from_it() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("create-bump-ci");
-    let summary = run(
-        &[
-            "run",
-            "scenarios/create-bump-ci.toml",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &out,
-    );
+    let (_tmp, out, summary) = run_ci("create-bump-ci");
     let b = &summary["bump_imminence"];
     println!("{}", serde_json::to_string_pretty(b).unwrap());
     for part in ["bump", "both"] {
@@ -299,13 +249,8 @@ fn bad_measures_are_refused_with_file_line_col() {
         let file = tmp.path().join(format!("bad-{k}.toml"));
         std::fs::write(&file, &scenario).unwrap();
         let out = tmp.path().join(format!("out-{k}"));
-        let o = horde(&[
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        let err = text(&o.stderr);
+        let o = common::run_into(&file, &out);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
         // The line of the changed value: the first that differs from the base's.
         let line = scenario
@@ -335,7 +280,7 @@ fn bad_measures_are_refused_with_file_line_col() {
     )
     .unwrap();
     let o = horde(&["check", file.to_str().unwrap()]);
-    let err = text(&o.stderr);
+    let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("needs a simulated robot"), "{err}");
 }

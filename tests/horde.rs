@@ -69,35 +69,34 @@ trait Adds {
     ) -> DemonId;
 }
 
-impl Adds for DemonSet {
-    fn add(&mut self, name: String, q: Question, kind: LearnerKind, p: &LearnerParams) -> DemonId {
-        DemonSet::add(self, name, q, kind, p).unwrap()
-    }
-    fn add_control(
-        &mut self,
-        name: &str,
-        c: Cumulant,
-        t: Termination,
-        p: &LearnerParams,
-    ) -> DemonId {
-        DemonSet::add_control(self, name, c, t, p).unwrap()
-    }
+/// [`Adds`] for a set whose own `add` and `add_control` return a `Result`.
+macro_rules! adds {
+    ($set:ty) => {
+        impl Adds for $set {
+            fn add(
+                &mut self,
+                name: String,
+                q: Question,
+                kind: LearnerKind,
+                p: &LearnerParams,
+            ) -> DemonId {
+                <$set>::add(self, name, q, kind, p).unwrap()
+            }
+            fn add_control(
+                &mut self,
+                name: &str,
+                c: Cumulant,
+                t: Termination,
+                p: &LearnerParams,
+            ) -> DemonId {
+                <$set>::add_control(self, name, c, t, p).unwrap()
+            }
+        }
+    };
 }
 
-impl Adds for Horde {
-    fn add(&mut self, name: String, q: Question, kind: LearnerKind, p: &LearnerParams) -> DemonId {
-        Horde::add(self, name, q, kind, p).unwrap()
-    }
-    fn add_control(
-        &mut self,
-        name: &str,
-        c: Cumulant,
-        t: Termination,
-        p: &LearnerParams,
-    ) -> DemonId {
-        Horde::add_control(self, name, c, t, p).unwrap()
-    }
-}
+adds!(DemonSet);
+adds!(Horde);
 
 fn populate(set: &mut dyn Adds) {
     let expr = |text: &str| Expression::over_channels(text, &CHANNELS).unwrap();

@@ -8,6 +8,8 @@
 //! differ by more than [`TOLERANCE`] in some channel. After an intended change of the picture,
 //! rewrite them with `HORDE_BLESS=1 cargo test --test render` and look at the new files.
 
+mod common;
+
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard, OnceLock};
 
@@ -19,6 +21,8 @@ use horde_twin::horde::learners::{Learner, LearnerParams, StepSize, Td, Transiti
 use horde_twin::render::{CameraPose, Part, PixelSampler, Renderer, RobotVisual, Scene, View};
 use horde_twin::robot::{Command, Robot};
 use horde_twin::sim::{Pen, Pose2, SimConfig, SimCritterbot};
+
+use common::{horde_in, pen_file_scenario, root, stderr};
 
 /// A channel difference a pixel may have and still match, out of 255.
 const TOLERANCE: u8 = 24;
@@ -48,9 +52,7 @@ fn differing(a: &RgbImage, b: &RgbImage) -> f64 {
 }
 
 fn golden(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/golden")
-        .join(name)
+    root().join("tests/golden").join(name)
 }
 
 /// Writes `image` as the golden file `name` with `HORDE_BLESS=1`, then compares them.
@@ -417,12 +419,9 @@ fn horde_render_prints_the_path_of_each_png_it_writes() {
     let file = dir.path().join("camera.toml");
     std::fs::write(&file, CAMERA_SCENARIO).unwrap();
     let horde = |args: &[&str]| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_horde"))
-            .arg("render")
-            .arg(&file)
-            .args(args)
-            .output()
-            .unwrap()
+        let mut all = vec!["render", file.to_str().unwrap()];
+        all.extend_from_slice(args);
+        common::horde(&all)
     };
     let out = dir.path().join("pictures");
     let done = horde(&[
@@ -438,11 +437,7 @@ fn horde_render_prints_the_path_of_each_png_it_writes() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    assert!(done.status.success(), "{}", stderr(&done));
     let stdout = String::from_utf8(done.stdout).unwrap();
     let paths: Vec<&str> = stdout.lines().collect();
     assert_eq!(paths.len(), 4, "{stdout}");
@@ -458,10 +453,10 @@ fn horde_render_prints_the_path_of_each_png_it_writes() {
     }
     let bad = horde(&["--at", "3", "--view", "side"]);
     assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown view `side`"));
+    assert!(stderr(&bad).contains("unknown view `side`"));
     let late = horde(&["--at", "31"]);
     assert_eq!(late.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&late.stderr).contains("past the end"));
+    assert!(stderr(&late).contains("past the end"));
 }
 
 #[test]
@@ -499,67 +494,35 @@ fn the_creates_camera_sees_the_pen_turn_past() {
 fn a_run_directory_with_a_pen_file_renders() {
     let _guard = renderer(); // one driver at a time
     let dir = tempfile::tempdir().unwrap();
-    let scenarios = dir.path().join("scenarios");
-    std::fs::create_dir(&scenarios).unwrap();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    std::fs::copy(root.join("assets/pen.toml"), scenarios.join("my-pen.toml")).unwrap();
-    let file = scenarios.join("pen.toml");
-    std::fs::write(
-        &file,
-        r#"length = { ticks = 20 }
-[robot]
-kind = "critterbot"
-[behaviour]
-kind = "random"
-[world]
-pen = "my-pen.toml"
-[features]
-groups = [{ inputs = ["Light0"], intervals = 4, tilings = 2 }]
-[[demons]]
-name = "light"
-cumulant = { channel = "Light0" }
-gamma = 0.5
-"#,
-    )
-    .unwrap();
-    let horde = |args: &[&str]| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_horde"))
-            .args(args)
-            .current_dir(dir.path())
-            .env_remove("RUST_LOG")
-            .output()
-            .unwrap()
-    };
+    let file = pen_file_scenario(dir.path(), 20, "", "");
     let run = dir.path().join("run");
-    let done = horde(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
+    let done = horde_in(
+        dir.path(),
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            run.to_str().unwrap(),
+        ],
     );
+    assert!(done.status.success(), "{}", stderr(&done));
     let out = dir.path().join("pictures");
-    let done = horde(&[
-        "render",
-        run.to_str().unwrap(),
-        "--at",
-        "10",
-        "--width",
-        "40",
-        "--height",
-        "30",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
+    let done = horde_in(
+        dir.path(),
+        &[
+            "render",
+            run.to_str().unwrap(),
+            "--at",
+            "10",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--out",
+            out.to_str().unwrap(),
+        ],
     );
+    assert!(done.status.success(), "{}", stderr(&done));
     let stdout = String::from_utf8(done.stdout).unwrap();
     let path = stdout.lines().next().expect("a picture");
     assert_eq!(

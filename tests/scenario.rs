@@ -4,15 +4,18 @@
 //! features and compositional demons run; the offline evaluation of a run directory gives the
 //! run's numbers exactly.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
+use common::root;
 use horde_twin::scenario::{
     self, LegendSource, NoProgress, Overrides, RunError, RunOptions, Scenario, ScenarioError,
     report,
 };
 
 fn demo_log() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/data/replay-demo.csv")
+    root().join("scenarios/data/replay-demo.csv")
 }
 
 /// A replay scenario over the demo log: `top` holds top-level keys, `body` the tables.
@@ -497,7 +500,7 @@ fn parse_reads_a_file_and_names_it_in_messages() {
 
 #[test]
 fn the_nexting_scenario_is_valid() {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/nexting.toml");
+    let path = root().join("scenarios/nexting.toml");
     let s = scenario::parse(&path, &Overrides::default()).unwrap();
     assert_eq!(s.demons.len(), 2160);
 }
@@ -507,7 +510,7 @@ fn a_log_without_robot_json_replays_with_the_scenarios_legend_and_actions() {
     let tmp = tempfile::tempdir().unwrap();
     let copy = tmp.path().join("elsewhere.csv");
     std::fs::copy(demo_log(), &copy).unwrap();
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let root = root();
     let overrides = Overrides {
         replay_log: Some(copy),
         ..Overrides::default()

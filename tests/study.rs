@@ -1,15 +1,18 @@
-//! The sweep engine and the GTD(λ) study of thesis chapter 7 (SPEC §6 "GTD study").
+//! The sweep engine and the GTD(λ) study of thesis chapter 7.
 //!
 //! * Sharding: shards 1/3, 2/3 and 3/3 merged give the files of the unsharded run byte for
 //!   byte, and a merge refuses missing, repeated or foreign cells.
 //! * The quick study (the thesis's grids thinned, fewer runs) reproduces the thesis's qualitative
 //!   results, each asserted on the numbers of the run the test has just made.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
 use horde_twin::study::{self, ChainChoice, GtdStudyConfig, Shard, Silent, StudyError, Summary};
+
+use common::{code, horde, stderr};
 
 /// A study small enough to run four times in a second or two: every kind of cell, two values
 /// of each parameter, two runs.
@@ -136,27 +139,34 @@ fn shards_merged_give_the_unsharded_results_byte_for_byte() {
 
 #[test]
 fn bad_arguments_exit_2_with_the_reason() {
-    let horde = env!("CARGO_BIN_EXE_horde");
     let tmp = tempfile::tempdir().unwrap();
+    let never = tmp.path().join("never");
     for shard in ["0/3", "4/3", "x"] {
-        let o = Command::new(horde)
-            .args(["study", "gtd", "--quick", "--shard", shard, "--out"])
-            .arg(tmp.path().join("never"))
-            .output()
-            .unwrap();
-        assert_eq!(o.status.code(), Some(2), "--shard {shard}");
-        let stderr = String::from_utf8_lossy(&o.stderr);
+        let o = horde(&[
+            "study",
+            "gtd",
+            "--quick",
+            "--shard",
+            shard,
+            "--out",
+            never.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 2, "--shard {shard}");
+        let stderr = stderr(&o);
         assert!(stderr.contains("i/N"), "{stderr}");
-        assert!(!tmp.path().join("never").exists());
+        assert!(!never.exists());
     }
-    let o = Command::new(horde)
-        .args(["study", "merge", "--out"])
-        .arg(tmp.path().join("merged"))
-        .arg(tmp.path().join("no-such-shard"))
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&o.stderr);
+    let merged = tmp.path().join("merged");
+    let missing = tmp.path().join("no-such-shard");
+    let o = horde(&[
+        "study",
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        missing.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2);
+    let stderr = stderr(&o);
     assert!(
         stderr.contains("no-such-shard") && stderr.contains("manifest.json"),
         "{stderr}"
