@@ -315,11 +315,12 @@ fn tick_text(v: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_owned()
 }
 
-/// An RGB buffer as an `embedded-graphics` draw target, to put text on a plot.
-struct Canvas<'a> {
-    buf: &'a mut [u8],
-    width: u32,
-    height: u32,
+/// An RGB buffer (`width × height` pixels, 3 bytes each, row by row) as an `embedded-graphics`
+/// draw target, to put text on a picture that plotters has drawn; pixels outside it are dropped.
+pub struct Canvas<'a> {
+    pub buf: &'a mut [u8],
+    pub width: u32,
+    pub height: u32,
 }
 
 impl OriginDimensions for Canvas<'_> {

@@ -516,9 +516,7 @@ pub fn reproduce(
                 done.failed_checks.push(e.name.clone());
             }
         }
-        if let Some(row) = run.row(e, options)? {
-            done.rows.push(row);
-        }
+        done.rows.push(run.row(e, options)?);
     }
     Ok(done)
 }
@@ -603,13 +601,9 @@ impl<'a> Run<'a> {
         Ok(passed)
     }
 
-    /// Experiment `e`'s row from this run's summary; `None` (with `partial`, a row saying so)
-    /// when it has not run.
-    fn row(
-        &self,
-        e: &Experiment,
-        options: &ReproduceOptions,
-    ) -> Result<Option<Row>, ReproduceError> {
+    /// Experiment `e`'s row from this run's summary; when it has not run, with `partial`, a row
+    /// saying so.
+    fn row(&self, e: &Experiment, options: &ReproduceOptions) -> Result<Row, ReproduceError> {
         let summary_path = self.dir.join("summary.json");
         let Ok(text) = std::fs::read_to_string(&summary_path) else {
             if !options.partial {
@@ -619,13 +613,13 @@ impl<'a> Run<'a> {
                     hint: Run::of(e, options).hint(),
                 });
             }
-            return Ok(Some(Row {
+            return Ok(Row {
                 experiment: e.clone(),
                 twin: format!("not run yet ({})", self.hint()),
                 plot: None,
                 command: self.command.clone(),
                 wall_seconds: f64::NAN,
-            }));
+            });
         };
         let summary: Value =
             serde_json::from_str(&text).map_err(|source| ReproduceError::NotJson {
@@ -641,7 +635,7 @@ impl<'a> Run<'a> {
             None => None,
             Some(p) => Some(self.copy_plot(e, p, options)?),
         };
-        Ok(Some(Row {
+        Ok(Row {
             experiment: e.clone(),
             twin,
             plot,
@@ -650,7 +644,7 @@ impl<'a> Run<'a> {
                 .unwrap_or(&self.command)
                 .to_owned(),
             wall_seconds: timing["wall_seconds"].as_f64().unwrap_or(f64::NAN),
-        }))
+        })
     }
 
     /// Copies the run's `plot` beside the Markdown, so that the table and its pictures can be

@@ -6,19 +6,19 @@
 //! RGB buffer and the text by `embedded-graphics`' built-in bitmap fonts; `image` encodes the
 //! PNG. Nothing reads a system font, so a figure is the same bytes on every machine.
 
-use std::convert::Infallible;
 use std::path::Path;
 
 use embedded_graphics::Drawable;
 use embedded_graphics::mono_font::MonoTextStyle;
 use embedded_graphics::mono_font::ascii::{FONT_6X10, FONT_8X13, FONT_9X18_BOLD};
 use embedded_graphics::pixelcolor::Rgb888;
-use embedded_graphics::prelude::{DrawTarget, OriginDimensions, Pixel, Point, Size};
+use embedded_graphics::prelude::Point;
 use embedded_graphics::text::{Alignment, Baseline, Text, TextStyleBuilder};
 use plotters::prelude::*;
 
 use super::StudyError;
 use super::report::{Curve, HeatMap};
+use horde_scenario::plot::Canvas;
 use horde_scenario::report::nice_ticks;
 
 const PALETTE: [RGBColor; 5] = [
@@ -137,38 +137,6 @@ fn draw_error(path: &Path, e: impl std::fmt::Display) -> StudyError {
     StudyError::Draw {
         path: path.to_owned(),
         message: e.to_string(),
-    }
-}
-
-/// An RGB buffer as an `embedded-graphics` draw target.
-struct Canvas<'a> {
-    buf: &'a mut [u8],
-    width: u32,
-    height: u32,
-}
-
-impl OriginDimensions for Canvas<'_> {
-    fn size(&self) -> Size {
-        Size::new(self.width, self.height)
-    }
-}
-
-impl DrawTarget for Canvas<'_> {
-    type Color = Rgb888;
-    type Error = Infallible;
-
-    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Infallible>
-    where
-        I: IntoIterator<Item = Pixel<Rgb888>>,
-    {
-        use embedded_graphics::pixelcolor::RgbColor as _;
-        for Pixel(p, c) in pixels {
-            if p.x >= 0 && p.y >= 0 && (p.x as u32) < self.width && (p.y as u32) < self.height {
-                let i = 3 * (p.y as usize * self.width as usize + p.x as usize);
-                self.buf[i..i + 3].copy_from_slice(&[c.r(), c.g(), c.b()]);
-            }
-        }
-        Ok(())
     }
 }
 
