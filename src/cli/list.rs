@@ -15,7 +15,7 @@ use super::choice::choice;
 #[derive(Debug, clap::Args)]
 pub struct ListArgs {
     /// What to list (everything but a robot's channels when omitted).
-    #[arg(value_parser = choice::<Topic>("list"))]
+    #[arg(value_parser = choice::<Topic>("topic"))]
     pub what: Option<Topic>,
 }
 
