@@ -140,7 +140,7 @@ fn a_replay_run_writes_its_log_summary_and_metrics() {
     ] {
         assert!(out.join(file).is_file(), "{file} is written");
     }
-    let summary = read_summary(&out);
+    let summary = read_summary(out);
     for key in [
         "scenario",
         "seed",
@@ -255,7 +255,7 @@ fn eval_of_a_run_directory_gives_the_runs_numbers() {
     let o = horde(&["eval", run.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let out = stdout(&o);
-    let summary = read_summary(&run);
+    let summary = read_summary(run);
     let last = summary["checkpoints"].as_array().unwrap().last().unwrap()["median_nmse"]
         .as_f64()
         .unwrap();
