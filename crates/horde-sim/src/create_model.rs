@@ -15,11 +15,10 @@ use std::path::Path;
 
 use rapier3d::prelude::{Collider, RigidBody};
 
-use super::error::SimError;
+use super::error::{SimError, read_text};
 use super::model::{Mount, UrdfTree, V3};
 
-/// The bundled Create, `urdf/create.urdf`.
-pub const CREATE_URDF: &str = include_str!("../../../urdf/create.urdf");
+pub use horde_robot::CREATE_URDF;
 
 /// One drive wheel of the Create, in the base frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,12 +88,8 @@ impl CreateModel {
 
     /// Reads a Create URDF file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, SimError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text, &path.display().to_string())
+        let (text, name) = read_text(path.as_ref())?;
+        Self::from_urdf_str(&text, &name)
     }
 
     /// Builds the model from URDF text; `source_name` starts every error message.

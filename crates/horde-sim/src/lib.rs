@@ -14,8 +14,9 @@
 //!   temperatures with the firmware's overheating cut-out, a battery that sags and drains and
 //!   charges on the dock, and all 56 channels of
 //!   [`critterbot_legend`](horde_robot::critterbot_legend) from physical models (see
-//!   `sensors`). [`SimConfig`] holds every parameter; [`SimConfig::ideal`] switches noise and
-//!   imperfections off. The same seed gives the same observation stream, bit for bit.
+//!   `critterbot_sensors`). [`SimConfig`] holds every parameter; [`SimConfig::ideal`]
+//!   switches noise and imperfections off. The same seed gives the same observation stream,
+//!   bit for bit.
 //! - [`CreateModel`] is the iRobot Create read from `urdf/create.urdf`: the round body with its
 //!   cargo bay, two drive wheels on one axle, the caster, and the bumper, cliff, wall, beacon
 //!   receiver and camera mounts. [`SimCreate`] implements [`Robot`](horde_robot::Robot) with
@@ -25,6 +26,10 @@
 //!   the Home Base's beacon codes, odometry, a battery that drains and charges on the dock, all
 //!   in 15 ms packets; [`CameraPose`] is where its camera looks, for a renderer. Its parameters
 //!   are [`SimConfig`]'s `create` table ([`CreateParams`]).
+//! - Both robots stand on one `chassis` (the body in its world: pose, velocity, the overlap
+//!   check, being put down elsewhere, the dock's contacts) and implement
+//!   [`SimulatedRobot`](horde_robot::SimulatedRobot): the scripted world events, their pose,
+//!   the pen's landmarks, and the scene a renderer draws ([`World::scene`], [`Pen::scene`]).
 //! - [`RightWallFollower`], [`RandomWithPersistence`] and [`RecoverToCentre`] (thesis §8.4.1)
 //!   are behaviours that need only the observation (and an RNG).
 //!
@@ -33,17 +38,20 @@
 
 mod battery;
 mod behaviour;
+mod chassis;
 mod config;
 mod create;
 mod create_config;
 mod create_model;
+mod create_sensors;
 mod critterbot;
+mod critterbot_sensors;
 mod drive;
 mod error;
 mod model;
 mod motor;
 mod pen;
-mod sensors;
+mod seam;
 mod world;
 
 pub use battery::{BatteryParams, ChargeState};
@@ -51,11 +59,12 @@ pub use behaviour::{
     RandomWithPersistence, RecoverToCentre, RecoveryParams, RightWallFollower, WallFollowerParams,
 };
 pub use config::{IrDistanceParams, NoiseParams, Pose2, RealismParams, SimConfig};
-pub use create::{BUMPER_FORCE, BUMPER_OVERLAP_DEG, CameraPose, SimCreate};
+pub use create::SimCreate;
 pub use create_config::{
     BeaconParams, CliffSensorParams, CreateNoiseParams, CreateParams, WallSensorParams,
 };
 pub use create_model::{CREATE_URDF, CameraMount, CreateModel, DriveWheel};
+pub use create_sensors::{BUMPER_FORCE, BUMPER_OVERLAP_DEG};
 pub use critterbot::SimCritterbot;
 pub use error::SimError;
 pub use model::{CRITTERBOT_URDF, CritterbotModel, Mount, Wheel};
@@ -65,3 +74,6 @@ pub use pen::{
     PenData, RLAI_PEN_TOML, RegionData, RoomData, RoomSwitch, SurfaceData, TapeData, WallData,
 };
 pub use world::{PHYSICS_STEP, World};
+
+/// Where a camera is and where it looks, and a pose on the floor: the robot seam's.
+pub use horde_robot::CameraPose;

@@ -39,7 +39,7 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::create_packets::{CREATE_STREAM_PACKETS, CreateChannels};
+use super::create_packets::{CREATE_STREAM_PACKETS, CreateChannels, drive_direct_of};
 use super::error::DriverError;
 use super::transport::{Link, Transport, is_timeout};
 use crate::oi::{self, ChecksumAcceptance, Dialect, ParseEvent, StreamParser};
@@ -360,15 +360,7 @@ impl Robot for CreateDriver {
     }
 
     fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
-        let command = self.actions.resolve(command)?;
-        command.check()?;
-        let Command::DriveDirect { left, right } = *command else {
-            return Err(RobotError::UnsupportedCommand {
-                robot: self.legend.robot().to_owned(),
-                mode: command.mode(),
-                supported: "drive_direct".into(),
-            });
-        };
+        let (left, right) = drive_direct_of(&self.actions, command, self.legend.robot())?;
         {
             let mut state = self.shared.lock();
             state.command = (wheel(left), wheel(right));
