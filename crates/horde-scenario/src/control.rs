@@ -205,18 +205,18 @@ fn goal_and_start(
     robot: &dyn ScenarioRobot,
     test: &ControlTest,
 ) -> Result<([f64; 2], [f64; 2]), RunError> {
-    let goal = robot.landmark(&test.goal).ok_or_else(|| {
-        RunError::NoLandmark {
+    let goal = robot
+        .landmark(&test.goal)
+        .ok_or_else(|| RunError::NoLandmark {
             landmark: test.goal.clone(),
-        }
-    })?;
+        })?;
     let start = match test.start {
         Some(s) => s,
-        None => robot.landmark("centre").ok_or_else(|| {
-            RunError::NoLandmark {
+        None => robot
+            .landmark("centre")
+            .ok_or_else(|| RunError::NoLandmark {
                 landmark: "centre".to_owned(),
-            }
-        })?,
+            })?,
     };
     Ok((goal, start))
 }
@@ -250,12 +250,9 @@ struct Episode<'a> {
 
 impl Observer for Episode<'_> {
     fn transition(&mut self, tr: &Transition<'_>) -> Result<(), RunError> {
-        let pose = tr
-            .robot
-            .pose()
-            .ok_or(RunError::NotSimulated {
-                what: "the control test",
-            })?;
+        let pose = tr.robot.pose().ok_or(RunError::NotSimulated {
+            what: "the control test",
+        })?;
         // The cumulant at `S_{t+1}`, with the features of `S_t` as the test always read it.
         let (cumulant, _) = cumulant_and_gamma(
             self.scenario,

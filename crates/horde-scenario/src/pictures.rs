@@ -231,11 +231,9 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
 /// file, and where its snapshots go by default.
 fn snapshot_source(source: &Path) -> Result<(Scenario, PathBuf), RunError> {
     let (scenario, default_out) = if source.is_dir() {
-        let run = RunFile::read(source).map_err(|e| {
-            RunError::NotARunDirectory {
-                dir: source.to_owned(),
-                message: e.to_string(),
-            }
+        let run = RunFile::read(source).map_err(|e| RunError::NotARunDirectory {
+            dir: source.to_owned(),
+            message: e.to_string(),
         })?;
         let overrides = Overrides {
             seed: Some(run.seed),
