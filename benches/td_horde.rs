@@ -1,5 +1,5 @@
 //! 2160 TD(λ) demons on nexting-shaped work (6065 features, 457 active, λ = 0.9,
-//! α = 0.1/457, γ ∈ {0, 0.8, 0.95, 0.9875}): the thesis's 55 ms-per-step workload (SPEC §7),
+//! α = 0.1/457, γ ∈ {0, 0.8, 0.95, 0.9875}): the thesis's 55 ms-per-step workload,
 //! for the reference `DemonSet` and the fast Horde. The workload is `horde_twin::bench`'s, the
 //! same as `horde bench` measures.
 //!

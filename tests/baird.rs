@@ -1,4 +1,4 @@
-//! Baird's counterexample (thesis §7.2; SPEC §6 "GTD study"; Sutton & Barto 2nd ed. §11.2,
+//! Baird's counterexample (thesis §7.2; Sutton & Barto 2nd ed. §11.2,
 //! §11.7): off-policy TD(0) and GTD(0) without its secondary weights diverge, GTD(0) with
 //! learned secondary weights drives the exact RMSPBE down, and GTD(λ = 0.9) is unstable.
 //!

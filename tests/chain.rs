@@ -1,15 +1,15 @@
-//! The Markov chain of thesis §7.1 and RUPEE on it (§8.3; SPEC §6 "GTD study", SPEC §3).
+//! The Markov chain of thesis §7.1 and RUPEE on it (§8.3).
 //!
 //! Five non-terminal states with the dependent features of Sutton et al. (2009) (3 features),
 //! terminations −1 / +1 at the ends, restart in the middle, the five `p_μ/p_π` instances of the
 //! thesis, λ = 0.9, and the exact RMSPBE of `horde::mdp` recorded at the end of each episode.
 //!
-//! Parameters (GTD(λ)): the thesis's Table 7.1, `α = 0.01` (0.08 on .95/.95) and
+//! Parameters (GTD(λ)): the thesis's Table 7.1, `α = 0.01` (0.08 on.95/.95) and
 //! `α_h = 0.01, 0.1, 0.0001, 0.01, 0.01`. The sweep in [`sweep_gtd_step_sizes`] (thesis grid,
 //! best mean RMSPBE over the last 50 of 200 episodes, 20 runs) picked the same α in every
 //! instance; its best α_h differ from Table 7.1 where the RMSPBE hardly depends on α_h (the
-//! sweep's best is 0 to 4 % lower on the first three instances, 9 % on .6/.4 with α_h = 1e-5,
-//! 5 % on .95/.95 with α_h = 0.75), so the thesis's values are kept.
+//! sweep's best is 0 to 4 % lower on the first three instances, 9 % on.6/.4 with α_h = 1e-5,
+//! 5 % on.95/.95 with α_h = 0.75), so the thesis's values are kept.
 //!
 //! Parameters (RUPEE_vec): one setting for all instances, `α_ĥ = 0.05`, `β₀ = 0.001`, the best
 //! mean per-run correlation over the thesis's grids (§8.3.1) in [`sweep_rupee_parameters`]
@@ -154,16 +154,16 @@ fn gtd_lambda_lowers_the_rmspbe_on_every_chain_instance() {
 /// exact RMSPBE over a learning run (thesis §8.3.1, Fig. 8.1, "correlation" column). For each
 /// instance: 30 runs of 200 episodes; in each run, the Pearson correlation of the 200 pairs
 /// (RUPEE_vec, RMSPBE) recorded at the end of each episode; then its mean over runs. Measured:
-/// 0.75, 0.78, 0.77, 0.55, 0.78; asserted > 0.6, and > 0.4 on .6/.4.
+/// 0.75, 0.78, 0.77, 0.55, 0.78; asserted > 0.6, and > 0.4 on.6/.4.
 ///
-/// The .6/.4 instance is weaker, as in the thesis (§8.3.1: there every estimator but RMSPBE1
+/// The.6/.4 instance is weaker, as in the thesis (§8.3.1: there every estimator but RMSPBE1
 /// and RMSPBE2 kept a bias). In our runs RUPEE_vec starts below the RMSPBE (ĥ = 0) and stays
 /// flat over the first 10 episodes (mean 0.29 → 0.29) while the RMSPBE falls (0.37 → 0.33),
 /// and its per-run noise is large against the RMSPBE's range; we have not pinned down more.
 /// The run-averaged curves correlate better (0.96–0.99 on the first four instances; 0.78 on
-/// .95/.95, where α = 0.08 makes the RMSPBE drop within a few episodes, faster than ĥ follows).
+///.95/.95, where α = 0.08 makes the RMSPBE drop within a few episodes, faster than ĥ follows).
 /// RUPEE_scalar is printed for comparison: lower than RUPEE_vec in every instance (0.27 on
-/// .6/.4), as the thesis found.
+///.6/.4), as the thesis found.
 #[test]
 fn rupee_vec_correlates_with_the_rmspbe() {
     for (instance, &step_sizes) in CHAIN_INSTANCES.iter().zip(&TABLE_7_1) {

@@ -1,5 +1,4 @@
-//! The serial Create driver against the twin as a virtual Create (issue "Real robots through the
-//! same trait"): over a pseudo-terminal and over TCP, a kinematic Create behind the port.
+//! The serial Create driver against the twin as a virtual Create: over a pseudo-terminal and over TCP, a kinematic Create behind the port.
 //! Everything runs in real time at the Create's 15 ms cycle, so each test lasts a second or two.
 
 mod common;

@@ -1,5 +1,5 @@
 //! The reference learners against short hand-computed trajectories, and their defining
-//! properties (SPEC §2): TD(λ=0) is TD(0); HTD(λ) on-policy is TD(λ); GTD(λ) with α_h = 0 and
+//! properties: TD(λ=0) is TD(0); HTD(λ) on-policy is TD(λ); GTD(λ) with α_h = 0 and
 //! ρ = 1 is TD(λ); off-policy learners really use ρ; true online TD(λ) equals the online
 //! λ-return algorithm at the end of an episode.
 

@@ -1,4 +1,4 @@
-//! The thesis's right-hand wall follower (§5.3; SPEC §6, nexting) drives the simulated
+//! The thesis's right-hand wall follower (§5.3, nexting) drives the simulated
 //! Critterbot, noise, wheel spread and the overheating cut-out all on, around the pen for 30
 //! simulated minutes (18 000 steps of 100 ms) without getting stuck. On the robot a circuit
 //! took about 40 s, longer when the motors overheated (about every 8 min, for about 7 min).

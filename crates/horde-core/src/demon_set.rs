@@ -1,5 +1,5 @@
 //! The Horde: a [`DemonSet`] of demons sharing one feature vector and one behaviour stream,
-//! updated in parallel (thesis §4.3; SPEC §1, DESIGN "one lockstep tick").
+//! updated in parallel (thesis §4.3; ARCHITECTURE.md, "One lockstep tick").
 //!
 //! A tick has three phases, as in RLPark's Horde:
 //! 1. compute the shared signals once, reading every demon but changing none: each demon's
@@ -297,7 +297,7 @@ impl DemonSet {
         )
     }
 
-    /// Monitors a demon's learning progress with RUPEE_vec (SPEC §3), updated from its own δ,
+    /// Monitors a demon's learning progress with RUPEE_vec, updated from its own δ,
     /// trace and features after every learning step. Its length must match the demon's weights.
     pub fn monitor_rupee(&mut self, id: DemonId, rupee: RupeeVec) -> Result<(), HordeError> {
         let d = &mut self.demons[id.0];
@@ -320,7 +320,7 @@ impl DemonSet {
         Ok(())
     }
 
-    /// Monitors a demon's surprise with UDE (SPEC §3, thesis §9.1).
+    /// Monitors a demon's surprise with UDE (thesis §9.1).
     pub fn monitor_ude(&mut self, id: DemonId, ude: Ude) {
         self.demons[id.0].ude = Some(ude);
     }

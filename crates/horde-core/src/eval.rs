@@ -1,4 +1,4 @@
-//! Offline evaluation of a recorded stream (SPEC §3; thesis §5.4, §6.1).
+//! Offline evaluation of a recorded stream (thesis §5.4, §6.1).
 //!
 //! **Indexing convention.** A log of `N` transitions is stored as slices indexed by `t = 0..N`;
 //! element `t` of `z_tp1` and `gamma_tp1` is the cumulant `Z_{t+1}` and termination `γ_{t+1}` of

@@ -4,7 +4,7 @@
 //! This module knows nothing of physics, rendering or serial ports. It sees a stream of named
 //! channel readings (plain `f64`s), encodes them into sparse features, and updates a
 //! [`DemonSet`] of demons, each a question (cumulant, termination, target policy) paired with a
-//! learner (SPEC §1–§4; thesis §2, §4).
+//! learner (thesis §2, §4).
 
 mod demon_set;
 mod error;

@@ -64,7 +64,7 @@ pub enum RupeeKind {
     Scalar,
 }
 
-/// The unbiased exponential moving average of thesis §8.2 (SPEC §3), on scalars.
+/// The unbiased exponential moving average of thesis §8.2, on scalars.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UnbiasedEma {
     beta_0: f64,

@@ -1,4 +1,4 @@
-//! GVF questions (SPEC §1; thesis §4.1–4.7): a cumulant, a termination and a target policy, each a
+//! GVF questions (thesis §4.1–4.7): a cumulant, a termination and a target policy, each a
 //! pure function of the observation (and, where declared, of other demons' predictions and
 //! action values). No question function keeps state between calls.
 
@@ -116,7 +116,7 @@ impl Termination {
     pub fn max_channel(&self) -> Option<usize> {
         match self {
             Termination::Constant(_) => None,
-            Termination::Event { when, .. } => when.channels().last().copied(),
+            Termination::Event { when,.. } => when.channels().last().copied(),
             Termination::Function(e) => e.channels().last().copied(),
         }
     }
@@ -274,7 +274,7 @@ impl Question {
         let gamma_max = match &self.termination {
             Termination::Constant(g) => *g,
             Termination::Event {
-                during, otherwise, ..
+                during, otherwise,..
             } => during.max(*otherwise),
             Termination::Function(_) => return None,
         };

@@ -1,4 +1,4 @@
-//! The serial driver of the iRobot Create (thesis §3.2, §9; SPEC §5): a [`Robot`] over the Open
+//! The serial driver of the iRobot Create (thesis §3.2, §9): a [`Robot`] over the Open
 //! Interface, on any [`Link`] (a serial port, a TCP socket, the twin's pseudo-terminal).
 //!
 //! **Start-up.** Start (128), then Safe (131) or Full (132), Drive Direct (145) 0, 0, and Stream

@@ -5,7 +5,7 @@
 //! asked for, and what the driver tests drive: small, deterministic (no randomness at all), and
 //! fast.
 //!
-//! The robot frame is x forward, y to the left, θ counter-clockwise (SPEC §5). The pen spans
+//! The robot frame is x forward, y to the left, θ counter-clockwise. The pen spans
 //! `[−side/2, side/2]` on both axes; the robot starts at its centre facing +x.
 
 use horde_robot::{

@@ -1,6 +1,5 @@
 //! Real robots through the [`Robot`](horde_robot::Robot) trait, and the twin as a real robot
-//! (DESIGN "Rooms": the `oi` / `drivers` room; SPEC §5; issue "Real robots through the same
-//! trait").
+//! (ARCHITECTURE.md, "The seams").
 //!
 //! - [`CreateDriver`]: the iRobot Create over its Open Interface on a serial port or a socket,
 //!   with a watchdog, reconnection and the cycle-time rule.

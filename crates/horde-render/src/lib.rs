@@ -1,6 +1,6 @@
-//! Headless rendering (DESIGN.md, "Rooms"): pictures of the twin's pen and robots, for people
+//! Headless rendering (ARCHITECTURE.md): pictures of the twin's pen and robots, for people
 //! (snapshots and run videos with overlays, thesis Figs. 6.6–6.7) and for the Create's camera
-//! (SPEC §6, the UDE row: pixels as features).
+//! (thesis §9.2: pixels as features).
 //!
 //! - [`Scene`] is the pen as triangles — floor regions coloured by surface, tape, walls, the
 //!   lamp lit or dark, the dock, obstacles — plus robots drawn from their URDF visuals

@@ -1,4 +1,4 @@
-//! Pixel features' raw inputs (thesis §9.2; SPEC §6, the UDE row): `N` pixels of the camera
+//! Pixel features' raw inputs (thesis §9.2): `N` pixels of the camera
 //! image drawn at random once (seeded), each read as three channels `R`, `G`, `B` in 0–255.
 //! Named `Camera.r042c117.R` (row 42, column 117), they join the robot's observation like any
 //! sensor, so they are logged and replayed; the feature function then bins each one into 16

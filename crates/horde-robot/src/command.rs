@@ -3,7 +3,7 @@
 //! discrete action of the learner to a low-level command (thesis §5.3: "each action caused a
 //! different set of voltage commands to be sent to the three motors").
 //!
-//! The modes (SPEC §5; thesis §3.2–3.3, Fig. 3.4):
+//! The modes (thesis §3.2–3.3, Fig. 3.4):
 //!
 //! | mode | robot | values |
 //! |---|---|---|
@@ -54,9 +54,9 @@ impl Command {
         match self {
             Command::Discrete(_) => "discrete",
             Command::WheelVelocities(_) => "wheel_velocities",
-            Command::XYTheta { .. } => "xy_theta",
+            Command::XYTheta {.. } => "xy_theta",
             Command::Voltages(_) => "voltages",
-            Command::DriveDirect { .. } => "drive_direct",
+            Command::DriveDirect {.. } => "drive_direct",
         }
     }
 

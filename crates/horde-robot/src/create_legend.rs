@@ -1,4 +1,4 @@
-//! The iRobot Create as the learner sees it (thesis §3.2, §6.2.2, §9; SPEC §5): the legend of
+//! The iRobot Create as the learner sees it (thesis §3.2, §6.2.2, §9): the legend of
 //! its sensor packets, streamed every 15 ms, and its discrete actions as Drive Direct commands.
 //!
 //! Channels follow the iRobot Create Open Interface (OI) sensor packets, in packet-ID order, one

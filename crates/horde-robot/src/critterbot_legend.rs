@@ -1,4 +1,4 @@
-//! The RLAI Critterbot as the learner sees it (thesis §3.3, §5.3, §6.3; SPEC §5): the legend of
+//! The RLAI Critterbot as the learner sees it (thesis §3.3, §5.3, §6.3): the legend of
 //! its 56 channels, read every 10 ms, and the discrete action sets of the experiments.
 //!
 //! The first 53 channels are the nexting experiment's (thesis Table 5.1), which the
@@ -52,7 +52,7 @@ pub const CRITTERBOT_TURN_RATE: f64 = 1.0;
 /// the robot's own units).
 pub const CRITTERBOT_LIGHT_SEEKING_WHEEL_SPEED: f64 = 0.2;
 
-/// `prefix0 .. prefix{count-1}`, each made by `spec(name)`.
+/// `prefix0.. prefix{count-1}`, each made by `spec(name)`.
 fn ring(count: usize, prefix: &str, spec: impl Fn(String) -> ChannelSpec) -> Vec<ChannelSpec> {
     (0..count).map(|i| spec(format!("{prefix}{i}"))).collect()
 }
@@ -89,7 +89,7 @@ pub fn critterbot_legend() -> Legend {
         300.0,
     ));
     // Three-axis magnetometer, µT: the Earth's field is 25–65 µT, and the cable under one corner
-    // of the pen (SPEC §5) adds a local anomaly; ±100 µT holds both. This crate's choice.
+    // of the pen adds a local anomaly; ±100 µT holds both. This crate's choice.
     for axis in ["X", "Y", "Z"] {
         c.push(ChannelSpec::continuous(
             format!("Magnetic{axis}"),
@@ -125,7 +125,7 @@ pub fn critterbot_legend() -> Legend {
         ChannelSpec::continuous(n, "mA", 0.0, 2000.0)
     }));
     // Motor temperature, °C: from room temperature to past the overheating cut-out (the motors
-    // shut down about every 8 min under the nexting load, SPEC §5). This crate's choice.
+    // shut down about every 8 min under the nexting load). This crate's choice.
     c.extend(ring(3, "MotorTemperature", |n| {
         ChannelSpec::continuous(n, "degC", 0.0, 100.0)
     }));

@@ -1,5 +1,5 @@
 //! The robot seam: what a robot tells the learner about its observations, and what the learner
-//! may tell it to do (DESIGN.md, "Key seams"; SPEC §5).
+//! may tell it to do (ARCHITECTURE.md, "The seams").
 //!
 //! A [`Robot`] names its channels in a [`Legend`] (a [`ChannelSpec`] per channel: unit, range,
 //! kind; and the sensor cycle), lists its discrete actions in an [`ActionSet`] (each a low-level

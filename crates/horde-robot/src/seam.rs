@@ -1,6 +1,6 @@
 //! The [`Robot`] trait: the one seam between the learning loop and whatever produces
 //! observations — the simulated Critterbot and Create, a log replay, the serial Create driver
-//! (DESIGN.md, "Key seams"). A scenario picks a robot by name and nothing else changes.
+//! (ARCHITECTURE.md, "The seams"). A scenario picks a robot by name and nothing else changes.
 
 use super::command::{ActionSet, Command};
 use super::error::RobotError;

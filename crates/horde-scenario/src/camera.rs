@@ -1,4 +1,4 @@
-//! The front camera as observation channels (thesis §9.2; SPEC §6, the UDE row): a simulated
+//! The front camera as observation channels (thesis §9.2): a simulated
 //! robot wrapped so that every observation ends with the colour channels of a fixed set of
 //! random camera pixels, rendered from the robot's pose each tick. The channels are ordinary
 //! legend channels (`Camera.r042c117.R`, 0–255), so they are logged, replayed and tile-coded

@@ -1,7 +1,7 @@
 //! Scenarios: a TOML file names a robot, its behaviour, the features and the demons, what to
 //! record and what to check; this module validates it ([`parse`]), builds the robot
 //! ([`build_robot`]), runs the lockstep loop ([`run`]) and writes the log and reports
-//! ([`report`]). It may use every other room of the crate (DESIGN.md).
+//! ([`report`]). It may use every other room of the crate (ARCHITECTURE.md).
 //!
 //! The pipeline follows fd/uv: serde reads the file into a raw mirror of the TOML (`Raw*`
 //! structs, one file per table), which [`parse`] resolves into a validated [`Scenario`] — every

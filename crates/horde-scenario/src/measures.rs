@@ -1,6 +1,6 @@
 //! `[[measures]]`: numbers about one demon, computed from a run once it is over, for the
-//! experiments of thesis §6.1–6.2 (SPEC §6 "terminations", "time-to-obstacle / time-to-stop",
-//! "bump imminence"). Each measure reads the demon's predictions `V_t` and its returns `G_t`
+//! experiments of thesis §6.1–6.2 (terminations, time-to-obstacle, time-to-stop, bump
+//! imminence). Each measure reads the demon's predictions `V_t` and its returns `G_t`
 //! (computed backwards from the recorded `Z_{t+1}` and `γ_{t+1}`, as the rest of the evaluation
 //! does) on the ticks where an expression holds, and reports under its name in `summary.json`;
 //! `[checks] measure_at_least` and `measure_at_most` judge any number it reports. Three kinds:

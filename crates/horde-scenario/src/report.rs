@@ -1,4 +1,4 @@
-//! Offline evaluation of a run and its reports (SPEC §3; thesis §5.4): `summary.json`,
+//! Offline evaluation of a run and its reports (thesis §5.4): `summary.json`,
 //! `metrics.csv` (the learning curves), `demons.csv` (one row per evaluated demon) and, when
 //! enabled, PNG plots.
 //!

@@ -1,5 +1,5 @@
 //! [`SimCreate`]: the iRobot Create in the pen, behind the [`Robot`] seam (thesis §3.2, §6.2.2,
-//! §9; SPEC §5).
+//! §9).
 //!
 //! One [`Robot::step`] applies a Drive Direct command (or a discrete action of
 //! [`create_actions`]) for one control period, a multiple of the OI's 15 ms stream period, and

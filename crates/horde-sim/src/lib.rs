@@ -1,4 +1,4 @@
-//! The digital twin (DESIGN.md, "Rooms"; SPEC §5): the thesis's pen and the RLAI Critterbot in
+//! The digital twin (ARCHITECTURE.md): the thesis's pen and the RLAI Critterbot in
 //! it, simulated with rapier, behind the [`Robot`](horde_robot::Robot) seam.
 //!
 //! - [`Pen`] is the world as data (`assets/pen.toml`: walls, room light, lamps, the charging

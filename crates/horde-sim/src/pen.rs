@@ -1,4 +1,4 @@
-//! The pen as data (SPEC §5; thesis §3.3): its size and walls, the room's light and temperature,
+//! The pen as data (thesis §3.3): its size and walls, the room's light and temperature,
 //! lamps, the charging dock, magnetic anomalies, tape on the floor, floor surfaces and regions,
 //! obstacles. [`PenData`] is the serde form (TOML, `deny_unknown_fields`; the bundled pen is
 //! `assets/pen.toml`); [`PenData::check`] validates it once into a [`Pen`], whose errors name the

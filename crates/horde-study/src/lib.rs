@@ -1,5 +1,5 @@
 //! Parameter studies on the small MDPs of [`horde::mdp`](horde_core::mdp): a sweep engine
-//! ([`sweep`]) and the GTD(λ) study of thesis chapter 7 built on it (SPEC §6 "GTD study").
+//! ([`sweep`]) and the GTD(λ) study of thesis chapter 7 built on it.
 //!
 //! A study is a grid of cells, each run independently (rayon runs them in parallel) and
 //! reproducibly (every run's seed is fixed by the configuration). `--shard i/N` runs one part of

@@ -1,5 +1,5 @@
 //! Feature functions: from one time step's channel readings to the sparse binary feature vector
-//! `x` that every demon of a Horde shares (SPEC §4; thesis §2.3, Table 5.1).
+//! `x` that every demon of a Horde shares (thesis §2.3, Table 5.1).
 //!
 //! A [`FeatureSpec`] says what to compute: groups of tilings over one or more inputs (tile
 //! coding), features passed through directly from given channels, and an optional always-on bias
@@ -644,7 +644,7 @@ mod tests {
         };
         assert!(matches!(
             p.build(&unit(&["Light0"]), &[]),
-            Err(HordeError::UnknownChannel { name, .. }) if name == "prediction:Light0"
+            Err(HordeError::UnknownChannel { name,.. }) if name == "prediction:Light0"
         ));
     }
 

@@ -1,4 +1,4 @@
-//! Linear learners of general value functions (SPEC §2).
+//! Linear learners of general value functions.
 //!
 //! Each learner here is a *reference* implementation: it follows its paper's equations literally,
 //! with dense weight and trace vectors and sparse features, so that it can be read against the
@@ -79,7 +79,7 @@ pub trait Learner: Send + Sync + std::fmt::Debug {
     /// The primary weights `w`.
     fn weights(&self) -> &[f64];
 
-    /// The primary weights, for scripted changes such as negating them (SPEC §6, RUPEE).
+    /// The primary weights, for scripted changes such as negating them.
     fn weights_mut(&mut self) -> &mut [f64];
 
     /// The eligibility trace `e` after the last update (used by RUPEE), if the learner has one.
@@ -290,7 +290,7 @@ pub enum LearnerKind {
 }
 
 impl LearnerKind {
-    /// All kinds, in the order of SPEC §2.
+    /// All kinds, in the order the crate documents them.
     pub const ALL: [LearnerKind; 9] = [
         LearnerKind::Td,
         LearnerKind::TrueOnlineTd,

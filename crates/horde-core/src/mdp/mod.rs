@@ -1,5 +1,5 @@
-//! Small finite MDPs with known dynamics, for exact learning-quality checks (SPEC §3, §6 "GTD
-//! study"; thesis §2.6, §7).
+//! Small finite MDPs with known dynamics, for exact learning-quality checks (thesis
+//! §2.6, §7).
 //!
 //! # Representation: γ lives on transitions, terminals are not states
 //!
@@ -45,7 +45,7 @@
 //! With `C = E_μ[x xᵀ] = Xᵀ B X`, the MSPBE (thesis eq. 2.18) is
 //! `MSPBE(w) = (b − Aw)ᵀ C⁻¹ (b − Aw)`, and GTD(λ)'s secondary weights aim at
 //! `h*(w) = C⁻¹ (b − Aw)` (thesis eq. 7.1). With a constant γ, `P_πΓ = γ P_π` and these are the
-//! thesis's (and SPEC §3's) `A` and `b`. Where `C` is singular (Baird's `X` is 7 × 8, rank 7)
+//! thesis's `A` and `b`. Where `C` is singular (Baird's `X` is 7 × 8, rank 7)
 //! its pseudo-inverse is used: `b − Aw` lies in the range of `Xᵀ`, which is the range of `C`.
 //!
 //! The γ in the trace decay is `γ_t`, the termination of the transition that *entered* `S_t`: a

@@ -1,7 +1,6 @@
 //! The iRobot Open Interface codec: commands, sensor packets, sensor replies and stream frames,
 //! encoded to bytes and decoded from them, for the iRobot Create (Open Interface specification,
-//! 2006) and the Create 2 / Roomba 600 (Open Interface specification, 2015). DESIGN "Rooms":
-//! the `oi` room; SPEC §5 (the Create).
+//! 2006) and the Create 2 / Roomba 600 (Open Interface specification, 2015).
 //!
 //! It depends on nothing but std, serde and thiserror: the serial driver and the virtual OI port
 //! build on it, and the learning core never sees it.
