@@ -354,6 +354,54 @@ fn a_simulated_robot_validates_the_rest_against_its_legend() {
     );
 }
 
+#[test]
+fn behaviour_kinds_and_their_keys_come_from_the_registry() {
+    let sim = |behaviour: &str| {
+        format!(
+            "length = {{ ticks = 100 }}\n[robot]\nkind = \"critterbot\"\n[behaviour]\n{behaviour}\n[features]\npreset = \"critterbot-nexting\"\n[[demons]]\nname = \"d\"\ncumulant = {{ channel = \"Light3\" }}\ngamma = 0.5\n"
+        )
+    };
+    // A misspelt kind: every registered kind is listed, with the nearest.
+    fails_at(
+        &sim("kind = \"randon\""),
+        "\"randon\"",
+        &[
+            "unknown behaviour kind `randon`",
+            "`wall_follower`",
+            "`ude_adaptive`",
+            "did you mean `random`?",
+        ],
+    );
+    // A key of another kind names the kinds that take it.
+    fails_at(
+        &sim("kind = \"random\"\nepsilon = 0.1"),
+        "0.1",
+        &[
+            "`epsilon` does not apply to behaviour `random`",
+            "\"wall_follower\"",
+            "\"greedy\"",
+        ],
+    );
+    // A key no kind takes is refused by the kind's own keys, with the nearest.
+    fails_at(
+        &sim("kind = \"random\"\npersistance = 0.5"),
+        "persistance",
+        &["persistance", "persistence"],
+    );
+    // A kind's keys are validated against the robot: an action the Critterbot does not have.
+    fails_at(
+        &sim("kind = \"constant\"\naction = \"jump\""),
+        "\"jump\"",
+        &["unknown action `jump`", "forward"],
+    );
+    // A demon named by the behaviour resolves against the scenario's demons.
+    fails_at(
+        &sim("kind = \"greedy\"\ndemon = \"d\""),
+        "\"d\"\n",
+        &["demon `d` is not a control demon"],
+    );
+}
+
 fn run(s: &Scenario, out: &Path) -> Result<scenario::RunOutcome, RunError> {
     scenario::run(
         s,

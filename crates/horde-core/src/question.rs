@@ -116,7 +116,7 @@ impl Termination {
     pub fn max_channel(&self) -> Option<usize> {
         match self {
             Termination::Constant(_) => None,
-            Termination::Event { when,.. } => when.channels().last().copied(),
+            Termination::Event { when, .. } => when.channels().last().copied(),
             Termination::Function(e) => e.channels().last().copied(),
         }
     }
@@ -274,7 +274,7 @@ impl Question {
         let gamma_max = match &self.termination {
             Termination::Constant(g) => *g,
             Termination::Event {
-                during, otherwise,..
+                during, otherwise, ..
             } => during.max(*otherwise),
             Termination::Function(_) => return None,
         };

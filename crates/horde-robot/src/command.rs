@@ -54,9 +54,9 @@ impl Command {
         match self {
             Command::Discrete(_) => "discrete",
             Command::WheelVelocities(_) => "wheel_velocities",
-            Command::XYTheta {.. } => "xy_theta",
+            Command::XYTheta { .. } => "xy_theta",
             Command::Voltages(_) => "voltages",
-            Command::DriveDirect {.. } => "drive_direct",
+            Command::DriveDirect { .. } => "drive_direct",
         }
     }
 

@@ -23,11 +23,11 @@ use plotters::style::RGBColor;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::behaviour::BehaviourSpec;
 use super::config::{ControlTest, Scenario};
 use super::engine::{Engine, Observer, Parts, Start, Transition, cumulant_and_gamma};
 use super::error::RunError;
 use super::plot::{Curve, PALETTE, Panel, draw};
+use super::policies::BehaviourSpec;
 use super::policies::{self, Greedy, Policy};
 use super::robots::ScenarioRobot;
 use super::runner::write_file;
@@ -105,7 +105,7 @@ pub fn run_control_test(
     let compare = test.compare_behaviour
         && !matches!(
             scenario.behaviour,
-            BehaviourSpec::Greedy { .. } | BehaviourSpec::Recorded
+            BehaviourSpec::Greedy(_) | BehaviourSpec::Recorded(_)
         );
     let policies: &[&str] = if compare {
         &["greedy", "behaviour"]

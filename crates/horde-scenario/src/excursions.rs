@@ -45,8 +45,6 @@ use super::runner::write_file;
 use horde_core::{Cumulant, DemonId, Horde, TargetPolicy, Termination, UnbiasedEma};
 use horde_sim::RecoveryParams;
 
-pub(crate) use super::policies::{RawExcursions, excursion_spec as spec};
-
 /// The moving average of the errors over tests (§8.4.1: β₀ = 0.001).
 pub const ERROR_BETA_0: f64 = 0.001;
 

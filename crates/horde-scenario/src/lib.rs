@@ -10,7 +10,6 @@
 //! allowed` (a mistyped name also says which valid one is nearest).
 //! Nothing is written before a scenario is valid.
 
-mod behaviour;
 mod camera;
 mod config;
 mod control;
@@ -35,7 +34,6 @@ pub mod report;
 pub mod reproduce;
 
 pub use adaptive::UdeAdaptive;
-pub use behaviour::{BehaviourSpec, WallFollower};
 pub use camera::CameraRobot;
 pub use config::{
     Checks, ControlTest, DemonSpec, EventKind, Overrides, PredictionInput, RecordSpec, RobotFile,
@@ -50,6 +48,7 @@ pub use excursions::{ExcursionScoring, ExcursionSpec};
 pub use measures::{Measure, MeasureCheck, MeasureKind, Measures};
 pub use observers::{Finish, RunEnd};
 pub use pictures::{Painter, RenderSpec, SnapshotOptions, ViewKind, camera_of, snapshot};
+pub use policies::{BehaviourSpec, WallFollower};
 pub use report::RunReport;
 pub use robots::{
     CameraSpec, LegendSource, Replay, ReplayRobot, RobotSpec, ScenarioRobot, SerialSpec,

@@ -422,7 +422,7 @@ impl MonitorRecorder {
         if !few {
             curves.extend(p.aggregate(|l| (l.ude_median, l.ude_mean)));
         }
-        if let super::behaviour::BehaviourSpec::UdeAdaptive(a) = &scenario.behaviour {
+        if let super::policies::BehaviourSpec::UdeAdaptive(a) = &scenario.behaviour {
             curves.push(Curve {
                 points: vec![(0.0, a.threshold), (p.seconds(scenario.ticks), a.threshold)],
                 color: RGBColor(120, 120, 120),

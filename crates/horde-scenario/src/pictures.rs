@@ -185,7 +185,7 @@ pub fn snapshot(source: &Path, options: &SnapshotOptions) -> Result<Vec<PathBuf>
     } else {
         if matches!(
             scenario.behaviour,
-            super::behaviour::BehaviourSpec::Greedy { .. }
+            super::policies::BehaviourSpec::Greedy(_)
         ) {
             return Err(RunError::GreedyNotReplayable {
                 scenario: scenario.name.clone(),
@@ -330,7 +330,7 @@ fn resimulate(
     let mut robot = build_robot(&scenario.robot, scenario.seed)
         .map_err(|source| RunError::Robot { tick: 0, source })?;
     let features = scenario.feature_function();
-    let mut horde = scenario.build_horde(features.n());
+    let mut horde = scenario.fresh_horde();
     let policy: Box<dyn Policy> = match logged {
         Some(l) => Box::new(Recorded::new(l.indices.clone(), None)),
         None => policies::build(scenario),

@@ -164,7 +164,7 @@ pub fn run_with_robot(
     write_run_files(scenario, robot, out)?;
 
     let features: FeatureFunction = scenario.feature_function();
-    let mut horde: Horde = scenario.build_horde(features.n());
+    let mut horde: Horde = scenario.fresh_horde();
     let policy = policies::build(scenario);
     if policy.skips_learning() {
         horde.set_gaps(true);
@@ -409,10 +409,10 @@ gammas = [0.5]
 alpha_h = 0.01
 "#;
         let mut s = parse_str(toml, "t.toml", dir, &Overrides::default()).unwrap();
-        s.behaviour = crate::BehaviourSpec::Random {
-            actions: vec![0, 1],
-            persistence: 0.5,
-        };
+        s.behaviour = crate::BehaviourSpec::Random(crate::policies::RandomWithPersistence::new(
+            vec![0, 1],
+            0.5,
+        ));
         s.robot = RobotSpec::Simulated {
             kind: crate::SimulatedKind::Critterbot,
             control_period: 0.1,

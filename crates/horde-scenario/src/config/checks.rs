@@ -6,13 +6,13 @@ use std::ops::Range;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::super::behaviour::BehaviourSpec;
 use super::super::error::Problem;
 use super::super::monitors::{
     ActionEventCheck, MonitorEventCheck, MonitorKind, MonitorOf, WhileAboveCheck,
 };
 use super::{DemonSpec, RecordSpec, ScheduledEvent};
 use super::{Result2, Validator};
+use crate::policies::BehaviourSpec;
 use horde_robot::ActionSet;
 
 /// `[checks]`, resolved: each is judged on the last checkpoint.

@@ -5,12 +5,13 @@
 
 use std::ops::Range;
 
+use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use super::super::error::{Problem, nearest};
 
 /// One kind of a table and the keys that it alone (or with the other kinds listing them) takes.
-pub(super) struct Kind {
+pub(crate) struct Kind {
     pub name: &'static str,
     /// What it is, shown in brackets after its name in the list of kinds (empty: nothing).
     pub about: &'static str,
@@ -19,7 +20,7 @@ pub(super) struct Kind {
 
 /// The kinds of a table. A key that no kind lists is one every kind takes (or one that serde
 /// refuses as unknown).
-pub(super) struct Kinds {
+pub(crate) struct Kinds {
     /// The table as messages name it: `robot`, `generator`, `event`.
     pub table: &'static str,
     /// An unknown kind, as messages name it: `robot kind`, `generator`, `event`.
@@ -93,6 +94,16 @@ impl Kinds {
     }
 }
 
+/// The value of the top-level key `name` of `doc`, with its span.
+pub(super) fn value_of<'d, 'i>(
+    doc: &'d DeTable<'i>,
+    name: &str,
+) -> Option<&'d Spanned<DeValue<'i>>> {
+    doc.iter()
+        .find(|(k, _)| k.get_ref() == name)
+        .map(|(_, v)| v)
+}
+
 /// The keys of the table `name` of `doc` (of its `index`-th entry for an array of tables), each
 /// with the span of its value; none when there is no such table.
 pub(super) fn keys_of<'d>(
@@ -100,10 +111,7 @@ pub(super) fn keys_of<'d>(
     name: &str,
     index: Option<usize>,
 ) -> Vec<(&'d str, Range<usize>)> {
-    let value = doc
-        .iter()
-        .find(|(k, _)| k.get_ref() == name)
-        .map(|(_, v)| v.get_ref());
+    let value = value_of(doc, name).map(Spanned::get_ref);
     let table = match (value, index) {
         (Some(DeValue::Table(t)), None) => Some(t),
         (Some(DeValue::Array(a)), Some(i)) => match a.get(i).map(|v| v.get_ref()) {

@@ -24,6 +24,8 @@ mod events;
 mod features;
 mod generators;
 mod kinds;
+pub(crate) use behaviour::BehaviourContext;
+pub(crate) use kinds::{Kind, Kinds};
 mod learner;
 mod length;
 mod names;
@@ -37,17 +39,17 @@ mod world;
 use std::io::Read;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use serde::Deserialize;
 use toml::Spanned;
 use toml::de::DeTable;
 
 // The scenario room's other modules, by the names the table files use (`super::excursions`).
-use super::{adaptive, camera, excursions, log, measures, monitors, pictures, runner};
+use super::{camera, log, measures, monitors, pictures, runner};
 
-use super::behaviour::BehaviourSpec;
 use super::error::{Problem, ScenarioError, SourceText};
+use super::policies::{BehaviourSpec, FromLog};
 use super::robots::{LegendSource, Replay, RobotSpec};
 use horde_core::features::{ChannelRange, FeatureFunction, FeatureSpec};
 use horde_core::{Horde, TargetPolicy};
@@ -61,7 +63,6 @@ use self::demons::{DemonContext, RawDemon};
 use self::events::RawEvent;
 use self::features::RawFeatures;
 use self::generators::RawGenerator;
-use self::kinds::{Kind, Kinds};
 use self::learner::RawLearner;
 use self::length::RawLength;
 use self::record::RawRecord;
@@ -91,7 +92,22 @@ pub struct Overrides {
     pub replay_log: Option<PathBuf>,
 }
 
-/// A validated scenario: everything the runner needs, with every name resolved.
+/// The Horde that validation built, shared by the clones of a scenario until one run takes it.
+#[derive(Clone, Debug, Default)]
+struct FreshHorde(Arc<Mutex<Option<Horde>>>);
+
+impl FreshHorde {
+    fn new(horde: Horde) -> Self {
+        Self(Arc::new(Mutex::new(Some(horde))))
+    }
+
+    fn take(&self) -> Option<Horde> {
+        self.0.lock().map_or(None, |mut h| h.take())
+    }
+}
+
+/// A validated scenario: everything the runner needs, with every name resolved, and the feature
+/// function and the Horde built.
 #[derive(Clone, Debug)]
 pub struct Scenario {
     pub name: String,
@@ -110,6 +126,10 @@ pub struct Scenario {
     pub actions: ActionSet,
     pub behaviour: BehaviourSpec,
     pub features: FeatureSpec,
+    /// The feature function, built from `features` during validation.
+    function: FeatureFunction,
+    /// The Horde validation built, until a run takes it.
+    fresh_horde: FreshHorde,
     pub prediction_inputs: Vec<PredictionInput>,
     pub demons: Vec<DemonSpec>,
     /// How many of the demons were made by `[[generate]]`.
@@ -132,26 +152,30 @@ impl Scenario {
         channel_ranges(&self.legend)
     }
 
-    /// The feature function (valid: it was built once during validation).
+    /// The feature function, as validation built it.
     pub fn feature_function(&self) -> FeatureFunction {
-        let predictions: Vec<ChannelRange> = self
-            .prediction_inputs
-            .iter()
-            .map(|p| p.range.clone())
-            .collect();
-        self.features
-            .build(&self.channel_ranges(), &predictions)
-            .expect("the feature spec was built during validation")
+        self.function.clone()
     }
 
-    /// A fresh Horde with every demon (valid: it was built once during validation). With more
-    /// than one training pass every demon learns on the reference path, which has episodes
-    /// ([`Horde::start_episode`]).
-    pub fn build_horde(&self, n_features: usize) -> Horde {
-        let active = self.feature_function().active_count();
-        let mut horde = build_horde(&self.demons, n_features, self.actions.len(), active)
+    /// A Horde with every demon, at the start of learning: the first call takes the one that
+    /// validation built, later ones (a second run of the same scenario) build another the same
+    /// way. With more than one training pass every demon learns on the reference path, which
+    /// has episodes ([`Horde::start_episode`]).
+    pub fn fresh_horde(&self) -> Horde {
+        let prebuilt = self
+            .fresh_horde
+            .take()
+            .filter(|h| h.len() == self.demons.len());
+        let mut horde = prebuilt.unwrap_or_else(|| {
+            build_horde(
+                &self.demons,
+                self.function.n(),
+                self.actions.len(),
+                self.function.active_count(),
+            )
             .map_err(|(_, e)| e)
-            .expect("the Horde was built during validation");
+            .expect("the Horde was built during validation")
+        });
         if self.training_passes > 1 {
             horde.set_fast(false);
         }
@@ -344,30 +368,21 @@ impl Validator<'_> {
             replay.as_deref(),
             &raw.robot,
         )?;
+        let has_mu = replay.as_ref().is_none_or(|r| r.recorded_mu.is_some());
+        let horde = self.horde(&raw, &legend, &actions, seed, has_mu)?;
+        let demons = &horde.demons;
         // A log given on the command line (`horde replay`, `horde eval`) replaces the robot and
         // with it the behaviour: the actions are the log's, whatever drove the original run.
-        let mut behaviour = if self.overrides.replay_log.is_some() {
-            BehaviourSpec::Recorded
+        let behaviour = if self.overrides.replay_log.is_some() {
+            BehaviourSpec::Recorded(FromLog)
         } else {
             self.behaviour(
                 raw.behaviour.as_ref(),
-                &legend,
-                &actions,
+                (&legend, &actions, demons),
                 replay.is_some(),
                 &raw.robot,
             )?
         };
-        let has_mu = replay.as_ref().is_none_or(|r| r.recorded_mu.is_some());
-        let horde = self.horde(&raw, &legend, &actions, seed, has_mu)?;
-        let demons = &horde.demons;
-        if let BehaviourSpec::Greedy { demon, .. } = &mut behaviour {
-            let name = raw
-                .behaviour
-                .as_ref()
-                .and_then(|b| b.get_ref().demon.as_ref())
-                .expect("a greedy behaviour names its demon");
-            *demon = self.control_demon(name, demons)?;
-        }
         let training_passes = self.training_passes(&raw, &behaviour)?;
         let control_test = match &raw.control_test {
             Some(t) => Some(self.control_test(t, demons, &robot)?),
@@ -376,7 +391,6 @@ impl Validator<'_> {
         let record = self.record(&raw.record, demons)?;
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
         let checks = self.checks(&raw.checks, &events, &record, demons, &actions, &behaviour)?;
-        self.resolve_ude_adaptive(&raw, &mut behaviour, demons)?;
         let measures = measures::resolve(
             &measures::Context {
                 src: self.src,
@@ -407,6 +421,8 @@ impl Validator<'_> {
             actions,
             behaviour,
             features: horde.features,
+            function: horde.function,
+            fresh_horde: FreshHorde::new(horde.horde),
             prediction_inputs: horde.prediction_inputs,
             generated: horde.demons.len() - horde.explicit,
             demons: horde.demons,
@@ -496,16 +512,17 @@ impl Validator<'_> {
         let function = features
             .build(&channel_ranges(legend), &prediction_ranges)
             .map_err(|e| self.err(raw.features.span(), format!("invalid features: {e}")))?;
-        if let Err((k, e)) = build_horde(
+        let horde = build_horde(
             &demons,
             function.n(),
             actions.len(),
             function.active_count(),
-        ) {
-            return Err(self.err(spans[k].clone(), format!("invalid demon: {e}")));
-        }
+        )
+        .map_err(|(k, e)| self.err(spans[k].clone(), format!("invalid demon: {e}")))?;
         Ok(ResolvedHorde {
             features,
+            function,
+            horde,
             prediction_inputs,
             demons,
             explicit,
@@ -581,6 +598,8 @@ impl Validator<'_> {
 /// `[features]`, `[[demons]]` and `[[generate]]`, resolved.
 struct ResolvedHorde {
     features: FeatureSpec,
+    function: FeatureFunction,
+    horde: Horde,
     prediction_inputs: Vec<PredictionInput>,
     demons: Vec<DemonSpec>,
     /// How many of the demons are `[[demons]]` entries (the rest are generated).

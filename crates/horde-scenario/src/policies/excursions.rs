@@ -11,14 +11,15 @@ use rand::Rng;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{Choice, Policy, PolicyContext, RandomWithPersistence};
+use super::random::random_part;
+use super::{Behaviour, BehaviourContext, Choice, Policy, PolicyContext, RandomWithPersistence};
 use crate::config::Scenario;
 use crate::engine::Transition;
-use crate::error::{RunError, ScenarioError, SourceText};
-use crate::excursions::{ExcursionScoring, ExcursionSpec};
+use crate::error::{RunError, ScenarioError};
+use crate::excursions::ExcursionScoring;
+pub use crate::excursions::ExcursionSpec;
 use crate::report::RunReport;
 use horde_core::{Horde, HordeError};
-use horde_robot::{ActionSet, Legend};
 use horde_sim::{RecoverToCentre, RecoveryParams};
 
 /// The thesis's test length (§8.4.1: `ln(10⁻⁵) / ln(0.8)`, rounded up).
@@ -29,82 +30,100 @@ pub const DEFAULT_PROBABILITY: f64 = 0.02;
 pub const DEFAULT_RECOVERY_SECONDS: f64 = 2.0;
 /// The thesis's external sensors (§8.4.1): cumulant channels whose names start so.
 pub const DEFAULT_EXTERNAL: [&str; 5] = ["Thermal", "IRLight", "IRDistance", "Mag", "Light"];
-/// `[behaviour.excursions]` as written.
+/// `[behaviour]` of kind `excursions`: the random behaviour's keys and `[behaviour.excursions]`.
 #[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawExcursionsBehaviour {
+    /// The random behaviour's probability of repeating the previous action (default 0).
+    persistence: Option<Spanned<f64>>,
+    /// The random behaviour's actions (default: all).
+    actions: Option<Vec<Spanned<String>>>,
+    /// The tests and the recovery.
+    excursions: Option<Spanned<RawExcursions>>,
+}
+
+/// `[behaviour.excursions]` as written.
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawExcursions {
     /// The test policies, constant actions (default: the behaviour's actions).
-    pub policies: Option<Vec<Spanned<String>>>,
+    policies: Option<Vec<Spanned<String>>>,
     /// Ticks per test (default 50).
-    pub ticks: Option<Spanned<i64>>,
+    ticks: Option<Spanned<i64>>,
     /// The probability that a test starts after a learned tick (default 0.02).
-    pub probability: Option<Spanned<f64>>,
+    probability: Option<Spanned<f64>>,
     /// The longest recovery after a test, s (default 2; 0: no recovery).
-    pub recovery_seconds: Option<Spanned<f64>>,
+    recovery_seconds: Option<Spanned<f64>>,
     /// The recovery's (distance channel, action away from it) pairs (default: the simulated
     /// Critterbot's front, left, right and back IR distance sensors).
-    pub recovery: Option<Vec<Spanned<RawSide>>>,
+    recovery: Option<Vec<Spanned<RawSide>>>,
     /// The recovery is over when every side reads below this (default 30).
-    pub clear_below: Option<Spanned<f64>>,
+    clear_below: Option<Spanned<f64>>,
     /// Name prefixes of the external sensors, reported apart (default: the thesis's).
-    pub external: Option<Vec<Spanned<String>>>,
+    external: Option<Vec<Spanned<String>>>,
 }
 
 /// `{ channel = "IRDistance0", action = "backward" }`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawSide {
-    pub channel: Spanned<String>,
-    pub action: Spanned<String>,
+    channel: Spanned<String>,
+    action: Spanned<String>,
 }
 
-/// Validates `[behaviour.excursions]` (or its absence: every default) of a behaviour whose
-/// random part is `actions` and `persistence`.
-pub(crate) fn excursion_spec(
-    src: &SourceText<'_>,
-    kind_span: std::ops::Range<usize>,
-    raw: Option<&Spanned<RawExcursions>>,
-    legend: &Legend,
-    action_set: &ActionSet,
-    actions: Vec<usize>,
-    persistence: f64,
-) -> Result<ExcursionSpec, ScenarioError> {
-    let empty = RawExcursions {
-        policies: None,
-        ticks: None,
-        probability: None,
-        recovery_seconds: None,
-        recovery: None,
-        clear_below: None,
-        external: None,
-    };
-    let (e, span) = match raw {
-        Some(r) => (r.get_ref(), r.span()),
-        None => (&empty, kind_span.clone()),
-    };
-    let action = |name: &Spanned<String>| {
-        action_set.index_of(name.get_ref()).ok_or_else(|| {
-            src.error(
-                name.span(),
-                format!(
-                    "unknown action `{}`: the robot's actions are {}",
-                    name.get_ref(),
-                    action_set.names().join(", ")
-                ),
-            )
+impl Behaviour for ExcursionSpec {
+    const KIND: &'static str = "excursions";
+    const KEYS: &'static [&'static str] = &["persistence", "actions", "excursions"];
+    type Raw = RawExcursionsBehaviour;
+
+    fn validate(
+        raw: RawExcursionsBehaviour,
+        cx: &BehaviourContext<'_>,
+    ) -> Result<Self, ScenarioError> {
+        let (actions, persistence) = random_part(cx, &raw.actions, &raw.persistence)?;
+        let (e, span) = match &raw.excursions {
+            Some(r) => (r.get_ref(), r.span()),
+            None => (&RawExcursions::default(), cx.kind_span.clone()),
+        };
+        let policies = match &e.policies {
+            Some(list) => list
+                .iter()
+                .map(|a| cx.action(a))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => actions.clone(),
+        };
+        if policies.is_empty() {
+            return Err(cx.err(span, "`policies` must name at least one test policy"));
+        }
+        let (ticks, probability, seconds) = test_numbers(cx, e)?;
+        Ok(Self {
+            actions,
+            persistence,
+            policies,
+            ticks,
+            probability,
+            recovery: recovery(cx, e, span, seconds)?,
+            external: match &e.external {
+                Some(list) => list.iter().map(|s| s.get_ref().clone()).collect(),
+                None => DEFAULT_EXTERNAL.iter().map(|s| (*s).to_owned()).collect(),
+            },
         })
-    };
-    let policies = match &e.policies {
-        Some(list) => list.iter().map(action).collect::<Result<Vec<_>, _>>()?,
-        None => actions.clone(),
-    };
-    if policies.is_empty() {
-        return Err(src.error(span, "`policies` must name at least one test policy"));
     }
+
+    fn start<'s>(&'s self, scenario: &'s Scenario) -> Box<dyn Policy + 's> {
+        Box::new(ExcursionPolicy::new(scenario, self))
+    }
+}
+
+/// A test's length, the probability that one starts, and the longest recovery (s).
+fn test_numbers(
+    cx: &BehaviourContext<'_>,
+    e: &RawExcursions,
+) -> Result<(u64, f64, f64), ScenarioError> {
     let ticks = match &e.ticks {
         Some(t) if *t.get_ref() >= 1 => *t.get_ref() as u64,
         Some(t) => {
-            return Err(src.error(
+            return Err(cx.err(
                 t.span(),
                 format!(
                     "`ticks` = {} is not allowed: a test lasts at least 1 tick (the thesis: 50)",
@@ -117,7 +136,7 @@ pub(crate) fn excursion_spec(
     let probability = match &e.probability {
         Some(p) if *p.get_ref() > 0.0 && *p.get_ref() <= 1.0 => *p.get_ref(),
         Some(p) => {
-            return Err(src.error(
+            return Err(cx.err(
                 p.span(),
                 format!(
                     "`probability` = {} is not allowed: the chance that a test starts after a \
@@ -131,7 +150,7 @@ pub(crate) fn excursion_spec(
     let seconds = match &e.recovery_seconds {
         Some(s) if s.get_ref().is_finite() && *s.get_ref() >= 0.0 => *s.get_ref(),
         Some(s) => {
-            return Err(src.error(
+            return Err(cx.err(
                 s.span(),
                 format!(
                     "`recovery_seconds` = {} is not allowed: it is ≥ 0 s (0: no recovery; the \
@@ -142,32 +161,16 @@ pub(crate) fn excursion_spec(
         }
         None => DEFAULT_RECOVERY_SECONDS,
     };
-    let recovery = recovery(src, e, span.clone(), legend, action_set, seconds, &action)?;
-    let external = match &e.external {
-        Some(list) => list.iter().map(|s| s.get_ref().clone()).collect(),
-        None => DEFAULT_EXTERNAL.iter().map(|s| (*s).to_owned()).collect(),
-    };
-    Ok(ExcursionSpec {
-        actions,
-        persistence,
-        policies,
-        ticks,
-        probability,
-        recovery,
-        external,
-    })
+    Ok((ticks, probability, seconds))
 }
 
 /// The recovery of `[behaviour.excursions]` (`None` with `recovery_seconds = 0`): its sides
 /// resolved and the recovery built once, to check it fits the robot.
 fn recovery(
-    src: &SourceText<'_>,
+    cx: &BehaviourContext<'_>,
     e: &RawExcursions,
     span: std::ops::Range<usize>,
-    legend: &Legend,
-    action_set: &ActionSet,
     seconds: f64,
-    action: &dyn Fn(&Spanned<String>) -> Result<usize, ScenarioError>,
 ) -> Result<Option<RecoveryParams>, ScenarioError> {
     let mut params = RecoveryParams {
         max_seconds: seconds,
@@ -177,17 +180,8 @@ fn recovery(
         params.sides = Vec::with_capacity(sides.len());
         for side in sides {
             let s = side.get_ref();
-            if legend.index_of(s.channel.get_ref()).is_none() {
-                return Err(src.error(
-                    s.channel.span(),
-                    format!(
-                        "unknown channel `{}`: the robot's channels are {}",
-                        s.channel.get_ref(),
-                        legend.names().collect::<Vec<_>>().join(", ")
-                    ),
-                ));
-            }
-            action(&s.action)?;
+            cx.channel(&s.channel)?;
+            cx.action(&s.action)?;
             params
                 .sides
                 .push((s.channel.get_ref().clone(), s.action.get_ref().clone()));
@@ -195,31 +189,30 @@ fn recovery(
     }
     if let Some(c) = &e.clear_below {
         if !c.get_ref().is_finite() {
-            return Err(src.error(c.span(), "`clear_below` must be a finite number"));
+            return Err(cx.err(c.span(), "`clear_below` must be a finite number"));
         }
         params.clear_below = *c.get_ref();
     }
-    Ok(if seconds > 0.0 {
-        // The defaults name the Critterbot's sensors and actions: another robot names its own.
-        RecoverToCentre::new(legend, action_set, &params, 0.1).map_err(|err| {
-            let at = e
-                .recovery
-                .as_ref()
-                .and_then(|s| s.first())
-                .map_or(span.clone(), Spanned::span);
-            src.error(
-                at,
-                format!(
-                    "the recovery after each test cannot be built: {err}; give `recovery = \
-                     [{{ channel = \"…\", action = \"…\" }}, …]` (a distance channel that grows \
-                     near a wall and the action away from it) or `recovery_seconds = 0`"
-                ),
-            )
-        })?;
-        Some(params)
-    } else {
-        None
-    })
+    if seconds <= 0.0 {
+        return Ok(None);
+    }
+    // The defaults name the Critterbot's sensors and actions: another robot names its own.
+    RecoverToCentre::new(cx.legend, cx.actions, &params, 0.1).map_err(|err| {
+        let at = e
+            .recovery
+            .as_ref()
+            .and_then(|s| s.first())
+            .map_or(span.clone(), Spanned::span);
+        cx.err(
+            at,
+            format!(
+                "the recovery after each test cannot be built: {err}; give `recovery = \
+                 [{{ channel = \"…\", action = \"…\" }}, …]` (a distance channel that grows \
+                 near a wall and the action away from it) or `recovery_seconds = 0`"
+            ),
+        )
+    })?;
+    Ok(Some(params))
 }
 
 /// What the policy is doing.

@@ -1,7 +1,13 @@
 //! `kind = "greedy"`: the greedy policy of a control demon (thesis §6.3), with a uniformly
 //! random action instead with probability `epsilon`.
 
-use super::{Choice, Policy, PolicyContext, epsilon_greedy};
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::{Behaviour, BehaviourContext, Choice, Policy, PolicyContext};
+use super::{epsilon_greedy, probability_or};
+use crate::config::Scenario;
+use crate::error::ScenarioError;
 use horde_core::{DemonId, HordeError};
 
 /// ε-greedy in the learned action values of control demon `demon`.
@@ -41,5 +47,35 @@ impl Policy for Greedy {
             Some(epsilon) => epsilon_greedy(rule, epsilon, self.n_actions, cx.rng),
             None => (rule, 1.0),
         }))
+    }
+}
+
+/// `[behaviour]` of kind `greedy`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGreedy {
+    /// The control demon.
+    demon: Option<Spanned<String>>,
+    /// The probability of a uniformly random action instead (default 0).
+    epsilon: Option<Spanned<f64>>,
+}
+
+impl Behaviour for Greedy {
+    const KIND: &'static str = "greedy";
+    const KEYS: &'static [&'static str] = &["demon", "epsilon"];
+    type Raw = RawGreedy;
+
+    fn validate(raw: RawGreedy, cx: &BehaviourContext<'_>) -> Result<Self, ScenarioError> {
+        let demon = raw.demon.ok_or_else(|| cx.missing("demon"))?;
+        let epsilon = probability_or(cx, "epsilon", &raw.epsilon, 0.0, false)?;
+        Ok(Self::new(
+            cx.control_demon(&demon)?,
+            epsilon,
+            cx.actions.len(),
+        ))
+    }
+
+    fn start<'s>(&'s self, _: &'s Scenario) -> Box<dyn Policy + 's> {
+        Box::new(self.clone())
     }
 }

@@ -4,10 +4,16 @@
 //!
 //! Each policy is a small state machine over what its [`PolicyContext`] shows it (the
 //! observation, the features, the predictions, the Horde) and a seeded random stream, so a seed
-//! reproduces its choices exactly. Each `kind` of `[behaviour]` is one file here implementing
-//! [`Policy`], built from its validated [`BehaviourSpec`] by one line of [`build`], the
-//! registry of kinds. (The keys of `[behaviour]` are still validated by the scenario parser,
-//! except `[behaviour.excursions]`, which [`excursions`] validates.)
+//! reproduces its choices exactly.
+//!
+//! Each `kind` of `[behaviour]` is one file here: a type implementing [`Behaviour`] (its name,
+//! its keys, their validation, the policy it starts) and a type implementing [`Policy`] (often
+//! the same). Its `mod` line and one line of `behaviours!` below register it: that line adds
+//! the kind's variant to [`BehaviourSpec`] and its name and keys to the kinds a scenario may use.
+//! Nothing else in the crate lists the kinds.
+
+#[macro_use]
+mod registry;
 
 mod constant;
 mod excursions;
@@ -20,27 +26,104 @@ mod wall_follower;
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::config::Scenario;
+use super::engine::Transition;
+use super::error::{RunError, ScenarioError};
+use super::report::RunReport;
+pub(crate) use crate::config::BehaviourContext;
+use horde_core::{Horde, HordeError, SparseVec};
+use horde_robot::Observation;
+
+behaviours! {
+    /// The actions and probabilities recorded in a replayed log.
+    Recorded(recorded::FromLog),
+    /// Always the same action (μ = 1).
+    Constant(constant::Constant),
+    /// A uniformly random action, the previous one repeated with probability `persistence`.
+    Random(random::RandomWithPersistence),
+    /// Phases of `(action, ticks)`, in order, repeated or held at the end. μ = 1.
+    Scripted(scripted::Scripted),
+    /// A wall follower over channel names (thesis §5.3).
+    WallFollower(wall_follower::WallFollower),
+    /// The ε-greedy policy of a control demon (thesis §6.3).
+    Greedy(greedy::Greedy),
+    /// Random behaviour interrupted by on-policy test excursions (thesis §8.4.1, Algorithm 1).
+    Excursions(excursions::ExcursionSpec),
+    /// The demon with the largest UDE, followed (thesis §9.2, Algorithm 2).
+    UdeAdaptive(ude_adaptive::UdeAdaptive),
+}
 
 pub use constant::Constant;
 pub use excursions::{
     DEFAULT_EXTERNAL, DEFAULT_PROBABILITY, DEFAULT_RECOVERY_SECONDS, DEFAULT_TEST_TICKS,
     ExcursionPolicy,
 };
-pub(crate) use excursions::{RawExcursions, excursion_spec};
 pub use greedy::Greedy;
 pub use random::RandomWithPersistence;
-pub use recorded::Recorded;
+pub use recorded::{FromLog, Recorded};
 pub use scripted::Scripted;
 pub use ude_adaptive::UdeAdaptivePolicy;
-pub use wall_follower::WallFollowerPolicy;
+pub use wall_follower::{WallFollower, WallFollowerPolicy};
 
-use super::behaviour::BehaviourSpec;
-use super::config::Scenario;
-use super::engine::Transition;
-use super::error::RunError;
-use super::report::RunReport;
-use horde_core::{Horde, HordeError, SparseVec};
-use horde_robot::Observation;
+/// One `kind` of `[behaviour]`: its name, the keys it takes, their validation, and the policy it
+/// starts. The validated value is the kind's variant of [`BehaviourSpec`].
+pub(crate) trait Behaviour: Sized {
+    /// `kind = "…"`.
+    const KIND: &'static str;
+    /// Its keys besides `kind`: a key that only other kinds take is refused by name.
+    const KEYS: &'static [&'static str];
+    /// `[behaviour]`'s keys as this kind reads them (without `kind`; unknown keys refused).
+    type Raw: serde::de::DeserializeOwned;
+
+    /// Resolves the kind's keys against the robot and the demons (`cx`).
+    fn validate(raw: Self::Raw, cx: &BehaviourContext<'_>) -> Result<Self, ScenarioError>;
+
+    /// The policy that drives the robot from the first tick of a run of `scenario`.
+    fn start<'s>(&'s self, scenario: &'s Scenario) -> Box<dyn Policy + 's>;
+}
+
+/// One phase of a scripted sequence (`[[behaviour.phases]]`, `[[behaviour.recover]]`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPhase {
+    pub action: Spanned<String>,
+    pub ticks: Spanned<i64>,
+    /// `ude_adaptive`'s `recover` only: the phase lasts a uniformly random number of ticks from
+    /// `ticks` to this, drawn each time it plays (thesis §9.2: "rotating clockwise
+    /// (probabilistic duration)").
+    pub ticks_max: Option<Spanned<i64>>,
+}
+
+impl RawPhase {
+    /// `ticks`, at least 1.
+    pub fn ticks(&self, cx: &BehaviourContext<'_>) -> Result<u64, ScenarioError> {
+        let ticks = *self.ticks.get_ref();
+        if ticks < 1 {
+            return Err(cx.err(
+                self.ticks.span(),
+                format!("`ticks` = {ticks} is not allowed: a phase lasts at least 1 tick"),
+            ));
+        }
+        Ok(ticks as u64)
+    }
+}
+
+/// `key`, a probability, or `default` when it is not given.
+pub(crate) fn probability_or(
+    cx: &BehaviourContext<'_>,
+    key: &str,
+    v: &Option<Spanned<f64>>,
+    default: f64,
+    strict_upper: bool,
+) -> Result<f64, ScenarioError> {
+    match v {
+        Some(v) => cx.probability(key, v, strict_upper),
+        None => Ok(default),
+    }
+}
 
 /// What a policy does at one tick.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,24 +189,9 @@ pub trait Policy {
     }
 }
 
-/// The policy of `scenario`'s behaviour, at its start: the registry of behaviour kinds.
+/// The policy of `scenario`'s behaviour, at its start.
 pub fn build(scenario: &Scenario) -> Box<dyn Policy + '_> {
-    let n_actions = scenario.actions.len();
-    match &scenario.behaviour {
-        BehaviourSpec::Recorded => Box::new(Recorded::of_replay(scenario)),
-        BehaviourSpec::Constant(a) => Box::new(Constant(*a)),
-        BehaviourSpec::Random {
-            actions,
-            persistence,
-        } => Box::new(RandomWithPersistence::new(actions.clone(), *persistence)),
-        BehaviourSpec::Scripted { phases, repeat } => Box::new(Scripted::new(phases, *repeat)),
-        BehaviourSpec::WallFollower(w) => Box::new(WallFollowerPolicy::new(w.clone(), n_actions)),
-        BehaviourSpec::Greedy { demon, epsilon } => {
-            Box::new(Greedy::new(*demon, *epsilon, n_actions))
-        }
-        BehaviourSpec::Excursions(spec) => Box::new(ExcursionPolicy::new(scenario, spec)),
-        BehaviourSpec::UdeAdaptive(spec) => Box::new(UdeAdaptivePolicy::new(spec.clone())),
-    }
+    scenario.behaviour.start(scenario)
 }
 
 /// `rule`, or with probability `epsilon` a uniformly random one of `n_actions` actions, and

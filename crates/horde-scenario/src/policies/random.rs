@@ -4,7 +4,12 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use super::{Choice, Policy, PolicyContext};
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::{Behaviour, BehaviourContext, Choice, Policy, PolicyContext, probability_or};
+use crate::config::Scenario;
+use crate::error::ScenarioError;
 use horde_core::HordeError;
 
 /// A random behaviour with persistence.
@@ -36,6 +41,55 @@ impl Policy for RandomWithPersistence {
     fn choose(&mut self, cx: &mut PolicyContext<'_>) -> Result<Choice, HordeError> {
         Ok(Choice::learned(self.next(cx.rng)))
     }
+}
+
+/// `[behaviour]` of kind `random`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRandom {
+    /// The probability of repeating the previous action (default 0).
+    persistence: Option<Spanned<f64>>,
+    /// The actions drawn from (default: all).
+    actions: Option<Vec<Spanned<String>>>,
+}
+
+impl Behaviour for RandomWithPersistence {
+    const KIND: &'static str = "random";
+    const KEYS: &'static [&'static str] = &["persistence", "actions"];
+    type Raw = RawRandom;
+
+    fn validate(raw: RawRandom, cx: &BehaviourContext<'_>) -> Result<Self, ScenarioError> {
+        let (actions, persistence) = random_part(cx, &raw.actions, &raw.persistence)?;
+        Ok(Self::new(actions, persistence))
+    }
+
+    fn start<'s>(&'s self, _: &'s Scenario) -> Box<dyn Policy + 's> {
+        Box::new(Self::new(self.actions.clone(), self.persistence))
+    }
+}
+
+/// The actions (default: all of the robot's) and the persistence (default 0) of a random
+/// behaviour, which `excursions` also has.
+pub(crate) fn random_part(
+    cx: &BehaviourContext<'_>,
+    actions: &Option<Vec<Spanned<String>>>,
+    persistence: &Option<Spanned<f64>>,
+) -> Result<(Vec<usize>, f64), ScenarioError> {
+    let persistence = probability_or(cx, "persistence", persistence, 0.0, true)?;
+    let list = match actions {
+        Some(list) => list
+            .iter()
+            .map(|a| cx.action(a))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => (0..cx.actions.len()).collect(),
+    };
+    if list.is_empty() {
+        return Err(cx.err(
+            cx.table_span.clone(),
+            format!("behaviour `{}` needs at least one action", cx.kind),
+        ));
+    }
+    Ok((list, persistence))
 }
 
 /// A uniformly random one of `actions`, except that with probability `persistence` the

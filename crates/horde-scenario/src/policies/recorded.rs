@@ -1,9 +1,43 @@
 //! `kind = "recorded"`: the actions and probabilities of a log, row by row (a replay robot's
 //! behaviour, and the passes over a run's stored stream).
 
-use super::{Choice, Policy, PolicyContext};
+use serde::Deserialize;
+
+use super::{Behaviour, BehaviourContext, Choice, Policy, PolicyContext};
 use crate::config::Scenario;
+use crate::error::ScenarioError;
 use horde_core::HordeError;
+
+/// `kind = "recorded"`: the behaviour of a replay robot's log, which holds the actions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FromLog;
+
+/// `recorded` takes no keys.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRecorded {}
+
+impl Behaviour for FromLog {
+    const KIND: &'static str = "recorded";
+    const KEYS: &'static [&'static str] = &[];
+    type Raw = RawRecorded;
+
+    fn validate(_: RawRecorded, cx: &BehaviourContext<'_>) -> Result<Self, ScenarioError> {
+        if cx.is_replay {
+            Ok(FromLog)
+        } else {
+            Err(cx.err(
+                cx.kind_span.clone(),
+                "behaviour `recorded` replays a log's actions: it needs `kind = \"replay\"` in \
+                 `[robot]`",
+            ))
+        }
+    }
+
+    fn start<'s>(&'s self, scenario: &'s Scenario) -> Box<dyn Policy + 's> {
+        Box::new(Recorded::of_replay(scenario))
+    }
+}
 
 /// Row `t`'s action and μ (1 where none was recorded).
 #[derive(Clone, Debug, PartialEq)]
