@@ -29,6 +29,14 @@ fn run_ci(name: &str) -> (tempfile::TempDir, PathBuf, Value) {
     (tmp, out, summary)
 }
 
+/// [`run_ci`], and the measures `section` of its summary, printed.
+fn run_ci_measures(name: &str, section: &str) -> (tempfile::TempDir, PathBuf, Value) {
+    let (tmp, out, summary) = run_ci(name);
+    let measures = summary[section].clone();
+    println!("{}", serde_json::to_string_pretty(&measures).unwrap());
+    (tmp, out, measures)
+}
+
 fn number(v: &Value, path: &str) -> f64 {
     let mut at = v;
     for key in path.split('.') {
@@ -37,6 +45,16 @@ fn number(v: &Value, path: &str) -> f64 {
     at.as_f64()
         .unwrap_or_else(|| panic!("`{path}` is not a number: {at}"))
 }
+
+/// The demons of the terminations experiment, as its measures name them.
+const TERMINATION_DEMONS: [&str; 6] = [
+    "power",
+    "side_wall",
+    "corner_light0",
+    "corner_light1",
+    "corner_light2",
+    "corner_light3",
+];
 
 /// Thesis §6.1 on a recorded wall-following run, learned again from its log by the replay
 /// robot: the power until Light3 saturates, the imminence of the side wall and the corner
@@ -70,14 +88,7 @@ fn terminations_ci_learns_the_three_questions_from_a_recorded_log() {
     println!("{}", serde_json::to_string_pretty(t).unwrap());
     // The replay learns exactly what the live run learned.
     assert_eq!(t, &live_summary["terminations"]);
-    for part in [
-        "power",
-        "side_wall",
-        "corner_light0",
-        "corner_light1",
-        "corner_light2",
-        "corner_light3",
-    ] {
+    for part in TERMINATION_DEMONS {
         assert!(number(t, &format!("{part}.ticks")) > 1000.0, "{part}");
         assert!(
             replayed
@@ -85,14 +96,7 @@ fn terminations_ci_learns_the_three_questions_from_a_recorded_log() {
                 .is_file()
         );
     }
-    for part in [
-        "power",
-        "side_wall",
-        "corner_light0",
-        "corner_light1",
-        "corner_light2",
-        "corner_light3",
-    ] {
+    for part in TERMINATION_DEMONS {
         let nmse = number(t, &format!("{part}.nmse_second_half"));
         assert!(nmse <= 0.5, "{part}: NMSE {nmse} in the second half");
     }
@@ -114,9 +118,7 @@ fn terminations_ci_learns_the_three_questions_from_a_recorded_log() {
 /// so its level is printed, not checked.)
 #[test]
 fn time_to_stop_ci_readapts_after_each_change_of_floor() {
-    let (_tmp, out, summary) = run_ci("time-to-stop-ci");
-    let t = &summary["time_to_stop"];
-    println!("{}", serde_json::to_string_pretty(t).unwrap());
+    let (_tmp, out, t) = run_ci_measures("time-to-stop-ci", "time_to_stop");
     let segments = t["segments"].as_array().unwrap();
     assert_eq!(segments.len(), 3);
     for s in segments {
@@ -130,12 +132,12 @@ fn time_to_stop_ci_readapts_after_each_change_of_floor() {
             "time to stop {a} then {b} steps"
         );
     }
-    let early_over_late = number(t, "min_early_over_late_error");
-    let adaptation = number(t, "min_adaptation");
+    let early_over_late = number(&t, "min_early_over_late_error");
+    let adaptation = number(&t, "min_adaptation");
     println!(
         "worst late level error {:.2}, adaptation {adaptation:.2}, early/late error \
          {early_over_late:.2}",
-        number(t, "worst_late_level_error")
+        number(&t, "worst_late_level_error")
     );
     assert!(
         early_over_late >= 1.5,
@@ -152,17 +154,15 @@ fn time_to_stop_ci_readapts_after_each_change_of_floor() {
 /// ticks, and it must be shorter near the wall than in the middle of the pen, as the time is.
 #[test]
 fn time_to_obstacle_prediction_tracks_the_time_to_the_wall() {
-    let (_tmp, out, summary) = run_ci("time-to-obstacle");
-    let t = &summary["time_to_obstacle"];
-    println!("{}", serde_json::to_string_pretty(t).unwrap());
-    let second_half = number(t, "all.nmse_second_half");
+    let (_tmp, out, t) = run_ci_measures("time-to-obstacle", "time_to_obstacle");
+    let second_half = number(&t, "all.nmse_second_half");
     assert!(second_half <= 0.25, "NMSE in the second half {second_half}");
     let (near, middle) = (
-        number(t, "near.mean_prediction"),
-        number(t, "middle.mean_prediction"),
+        number(&t, "near.mean_prediction"),
+        number(&t, "middle.mean_prediction"),
     );
     assert!(
-        number(t, "near.mean_return") < number(t, "middle.mean_return"),
+        number(&t, "near.mean_return") < number(&t, "middle.mean_return"),
         "the returns themselves are shorter near the wall"
     );
     assert!(
@@ -179,16 +179,14 @@ fn time_to_obstacle_prediction_tracks_the_time_to_the_wall() {
 /// demon of both bumpers.
 #[test]
 fn bump_prediction_rises_near_the_wall_and_falls_away_from_it() {
-    let (_tmp, out, summary) = run_ci("create-bump-ci");
-    let b = &summary["bump_imminence"];
-    println!("{}", serde_json::to_string_pretty(b).unwrap());
+    let (_tmp, out, b) = run_ci_measures("create-bump-ci", "bump_imminence");
     for part in ["bump", "both"] {
-        assert!(number(b, &format!("{part}.ticks_when")) >= 50.0);
-        assert!(number(b, &format!("{part}.ticks_versus")) >= 50.0);
-        let near = number(b, &format!("{part}.prediction_when"));
-        let far = number(b, &format!("{part}.prediction_versus"));
-        let truth =
-            number(b, &format!("{part}.return_when")) - number(b, &format!("{part}.return_versus"));
+        assert!(number(&b, &format!("{part}.ticks_when")) >= 50.0);
+        assert!(number(&b, &format!("{part}.ticks_versus")) >= 50.0);
+        let near = number(&b, &format!("{part}.prediction_when"));
+        let far = number(&b, &format!("{part}.prediction_versus"));
+        let truth = number(&b, &format!("{part}.return_when"))
+            - number(&b, &format!("{part}.return_versus"));
         assert!(truth > 0.1, "{part}: the returns differ by {truth} only");
         assert!(
             near - far >= 0.5 * truth,

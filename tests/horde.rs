@@ -5,7 +5,7 @@
 use horde_twin::horde::learners::{Gtd, Td};
 use horde_twin::horde::{
     Cumulant, DemonId, DemonSet, DemonStatus, Expression, Fault, GibbsPolicy, Horde, Learner,
-    LearnerKind, LearnerParams, Question, SparseVec, StepSize, TargetPolicy, Termination,
+    LearnerKind, LearnerParams, Question, SparseVec, Step, StepSize, TargetPolicy, Termination,
     Transition,
 };
 use rand::{Rng, SeedableRng};
@@ -40,6 +40,40 @@ fn stream(seed: u64, len: usize) -> Vec<Tick> {
         .collect()
 }
 
+/// The Horde's step from tick `w[0]` to `w[1]`, under the uniformly random behaviour.
+fn step_of(w: &[Tick]) -> Step<'_> {
+    Step {
+        x_t: &w[0].x,
+        x_tp1: &w[1].x,
+        obs_t: &w[0].obs,
+        obs_tp1: &w[1].obs,
+        a_t: w[0].action,
+        mu_t: 1.0 / ACTIONS as f64,
+    }
+}
+
+/// A reference learner's transition from tick `w[0]` to `w[1]`: cumulant channel `channel`,
+/// γ = 0.8 throughout, importance-sampling ratio `rho_t`.
+fn transition(w: &[Tick], channel: usize, rho_t: f64) -> Transition<'_> {
+    Transition {
+        x_t: &w[0].x,
+        x_tp1: &w[1].x,
+        rho_t,
+        z_tp1: w[1].obs[channel],
+        gamma_t: 0.8,
+        gamma_tp1: 0.8,
+    }
+}
+
+/// `ρ_t` of the target policy that always takes `action`, under the uniform behaviour.
+fn rho_of_constant(w: &[Tick], action: usize) -> f64 {
+    if w[0].action == action {
+        ACTIONS as f64
+    } else {
+        0.0
+    }
+}
+
 fn td_params(alpha: f64) -> LearnerParams {
     LearnerParams::new(StepSize::PerActiveFeature(alpha), 0.9)
 }
@@ -53,52 +87,42 @@ fn gtd_params() -> LearnerParams {
 /// Greedy-GQ(λ) control demon with a prediction demon about its greedy policy.
 fn mixed_horde() -> DemonSet {
     let mut set = DemonSet::new(N, ACTIONS);
-    populate(&mut set);
+    populate(Set::Reference(&mut set));
     set
 }
 
-/// What both `DemonSet` and `Horde` can be filled with.
-trait Adds {
-    fn add(&mut self, name: String, q: Question, kind: LearnerKind, p: &LearnerParams) -> DemonId;
+/// What both `DemonSet` and `Horde` can be filled with, their `add` and `add_control`
+/// unwrapped.
+enum Set<'a> {
+    Reference(&'a mut DemonSet),
+    Horde(&'a mut Horde),
+}
+
+impl Set<'_> {
+    fn add(&mut self, name: String, q: Question, kind: LearnerKind, p: &LearnerParams) -> DemonId {
+        match self {
+            Set::Reference(set) => set.add(name, q, kind, p),
+            Set::Horde(horde) => horde.add(name, q, kind, p),
+        }
+        .unwrap()
+    }
+
     fn add_control(
         &mut self,
         name: &str,
         c: Cumulant,
         t: Termination,
         p: &LearnerParams,
-    ) -> DemonId;
-}
-
-/// [`Adds`] for a set whose own `add` and `add_control` return a `Result`.
-macro_rules! adds {
-    ($set:ty) => {
-        impl Adds for $set {
-            fn add(
-                &mut self,
-                name: String,
-                q: Question,
-                kind: LearnerKind,
-                p: &LearnerParams,
-            ) -> DemonId {
-                <$set>::add(self, name, q, kind, p).unwrap()
-            }
-            fn add_control(
-                &mut self,
-                name: &str,
-                c: Cumulant,
-                t: Termination,
-                p: &LearnerParams,
-            ) -> DemonId {
-                <$set>::add_control(self, name, c, t, p).unwrap()
-            }
+    ) -> DemonId {
+        match self {
+            Set::Reference(set) => set.add_control(name, c, t, p),
+            Set::Horde(horde) => horde.add_control(name, c, t, p),
         }
-    };
+        .unwrap()
+    }
 }
 
-adds!(DemonSet);
-adds!(Horde);
-
-fn populate(set: &mut dyn Adds) {
+fn populate(mut set: Set<'_>) {
     let expr = |text: &str| Expression::over_channels(text, &CHANNELS).unwrap();
     for (c, name) in CHANNELS.iter().enumerate() {
         for gamma in [0.0, 0.8, 0.95] {
@@ -190,15 +214,7 @@ fn run(set: &mut DemonSet, ticks: &[Tick]) -> Vec<Vec<f64>> {
     ticks
         .windows(2)
         .map(|w| {
-            set.step(&horde_twin::horde::Step {
-                x_t: &w[0].x,
-                x_tp1: &w[1].x,
-                obs_t: &w[0].obs,
-                obs_tp1: &w[1].obs,
-                a_t: w[0].action,
-                mu_t: 1.0 / ACTIONS as f64,
-            })
-            .unwrap();
+            set.step(&step_of(w)).unwrap();
             set.predictions()
         })
         .collect()
@@ -233,27 +249,9 @@ fn horde_demons_equal_the_reference_learners_alone() {
     let mut td = Td::new(N, &p);
     let mut gtd = Gtd::new(N, &gtd_params().check().unwrap());
     for w in ticks.windows(2) {
-        td.update(&Transition {
-            x_t: &w[0].x,
-            x_tp1: &w[1].x,
-            rho_t: 1.0,
-            z_tp1: w[1].obs[1],
-            gamma_t: 0.8,
-            gamma_tp1: 0.8,
-        });
-        let rho_t = if w[0].action == 2 {
-            ACTIONS as f64
-        } else {
-            0.0
-        };
-        gtd.update(&Transition {
-            x_t: &w[0].x,
-            x_tp1: &w[1].x,
-            rho_t,
-            z_tp1: w[1].obs[0],
-            gamma_t: 0.8,
-            gamma_tp1: 0.8,
-        });
+        td.update(&transition(w, 1, 1.0));
+        let rho_t = rho_of_constant(w, 2);
+        gtd.update(&transition(w, 0, rho_t));
     }
     let td_demon = set.by_name("IRDistance0/γ0.8").unwrap();
     assert_eq!(td_demon.learner().weights(), td.weights());
@@ -415,19 +413,8 @@ fn monitors_follow_their_demon() {
     let mut gtd = Gtd::new(N, &gtd_params().check().unwrap());
     let mut by_hand = rupee();
     for w in ticks.windows(2) {
-        let rho_t = if w[0].action == 1 {
-            ACTIONS as f64
-        } else {
-            0.0
-        };
-        let delta = gtd.update(&Transition {
-            x_t: &w[0].x,
-            x_tp1: &w[1].x,
-            rho_t,
-            z_tp1: w[1].obs[0],
-            gamma_t: 0.8,
-            gamma_tp1: 0.8,
-        });
+        let rho_t = rho_of_constant(w, 1);
+        let delta = gtd.update(&transition(w, 0, rho_t));
         by_hand.update(delta, gtd.trace().unwrap(), &w[0].x);
     }
     let demon = set.demon(id);
@@ -442,17 +429,10 @@ fn the_horde_puts_what_it_can_on_the_fast_path_and_agrees_with_the_reference() {
     let mut fast = Horde::new(N, ACTIONS);
     let mut reference = Horde::new(N, ACTIONS);
     reference.set_fast(false);
-    populate(&mut fast);
-    populate(&mut reference);
+    populate(Set::Horde(&mut fast));
+    populate(Set::Horde(&mut reference));
     for w in ticks.windows(2) {
-        let step = horde_twin::horde::Step {
-            x_t: &w[0].x,
-            x_tp1: &w[1].x,
-            obs_t: &w[0].obs,
-            obs_tp1: &w[1].obs,
-            a_t: w[0].action,
-            mu_t: 1.0 / ACTIONS as f64,
-        };
+        let step = step_of(w);
         fast.step(&step).unwrap();
         reference.step(&step).unwrap();
     }

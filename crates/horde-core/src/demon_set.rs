@@ -151,6 +151,35 @@ struct Shared {
     x_bar_tp1: Option<SparseVec>,
 }
 
+/// Writes `add_control` inside the `impl` of a demon set whose `add` is [`DemonSet::add`]'s and
+/// whose next demon's id is the length of its field `$demons`.
+macro_rules! add_control {
+    ($demons:ident) => {
+        /// Adds a control demon learned by Greedy-GQ(λ): its target policy is greedy in its own
+        /// q̂.
+        pub fn add_control(
+            &mut self,
+            name: impl Into<String>,
+            cumulant: Cumulant,
+            termination: super::Termination,
+            params: &LearnerParams,
+        ) -> Result<DemonId, HordeError> {
+            let id = DemonId(self.$demons.len());
+            self.add(
+                name,
+                Question {
+                    cumulant,
+                    termination,
+                    policy: TargetPolicy::Greedy(id),
+                },
+                LearnerKind::GreedyGq,
+                params,
+            )
+        }
+    };
+}
+pub(crate) use add_control;
+
 /// The Horde: demons over one state feature space of `n_state` features and `n_actions` actions.
 #[derive(Debug)]
 pub struct DemonSet {
@@ -276,26 +305,7 @@ impl DemonSet {
         Ok(id)
     }
 
-    /// Adds a control demon learned by Greedy-GQ(λ): its target policy is greedy in its own q̂.
-    pub fn add_control(
-        &mut self,
-        name: impl Into<String>,
-        cumulant: Cumulant,
-        termination: super::Termination,
-        params: &LearnerParams,
-    ) -> Result<DemonId, HordeError> {
-        let id = DemonId(self.demons.len());
-        self.add(
-            name,
-            Question {
-                cumulant,
-                termination,
-                policy: TargetPolicy::Greedy(id),
-            },
-            LearnerKind::GreedyGq,
-            params,
-        )
-    }
+    add_control!(demons);
 
     /// Monitors a demon's learning progress with RUPEE_vec, updated from its own δ,
     /// trace and features after every learning step. Its length must match the demon's weights.

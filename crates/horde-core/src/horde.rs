@@ -132,26 +132,7 @@ impl Horde {
         Ok(id)
     }
 
-    /// Adds a control demon learned by Greedy-GQ(λ).
-    pub fn add_control(
-        &mut self,
-        name: impl Into<String>,
-        cumulant: Cumulant,
-        termination: super::Termination,
-        params: &LearnerParams,
-    ) -> Result<DemonId, HordeError> {
-        let id = DemonId(self.specs.len());
-        self.add(
-            name,
-            Question {
-                cumulant,
-                termination,
-                policy: TargetPolicy::Greedy(id),
-            },
-            LearnerKind::GreedyGq,
-            params,
-        )
-    }
+    super::demon_set::add_control!(specs);
 
     /// Monitors a demon with RUPEE_vec (`α_ĥ`, `β₀`).
     pub fn monitor_rupee(

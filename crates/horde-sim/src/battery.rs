@@ -158,6 +158,16 @@ impl Battery {
     }
 }
 
+/// The electrical power the motors draw from the pack, W: each motor's `V·i` when it drives
+/// (none flows back when it brakes).
+pub(super) fn motor_power(applied: &[f64], current: &[f64]) -> f64 {
+    applied
+        .iter()
+        .zip(current)
+        .map(|(v, i)| (v * i).max(0.0))
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

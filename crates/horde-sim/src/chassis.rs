@@ -5,11 +5,12 @@
 //! differential drive push it around; each robot's sensors read it.
 
 use rapier3d::math::{Pose, Rotation, Vector};
-use rapier3d::prelude::{Collider, ColliderHandle, QueryFilter, RigidBody, RigidBodyHandle};
+use rapier3d::prelude::{ColliderHandle, QueryFilter, RigidBody, RigidBodyHandle};
 
 use super::config::Pose2;
 use super::error::SimError;
-use super::model::Mount;
+use super::model::{ChassisModel, Mount};
+use super::pen::Pen;
 use super::world::{PHYSICS_STEP, World};
 
 /// Standard gravity, m/s².
@@ -44,19 +45,18 @@ fn pose_to_rapier(pose: Pose2) -> Pose {
 }
 
 impl Chassis {
-    /// Puts `body` with its `colliders` into `world` at `start`; returns the chassis and the
-    /// colliders' handles. Whether it overlaps anything there is [`check_clear`]'s to say.
+    /// Puts `model`'s body with its colliders into a world of `pen` at `start`; returns the
+    /// chassis and the colliders' handles. Whether it overlaps anything there is
+    /// [`check_clear`]'s to say.
     ///
     /// [`check_clear`]: Self::check_clear
-    pub fn new(
-        mut world: World,
-        mut body: RigidBody,
-        colliders: &[Collider],
-        start: Pose2,
-    ) -> (Self, Vec<ColliderHandle>) {
+    pub fn new(pen: Pen, model: &ChassisModel, start: Pose2) -> (Self, Vec<ColliderHandle>) {
+        let mut world = World::new(pen);
+        let mut body = model.body().clone();
         body.set_position(pose_to_rapier(start), false);
         let handle = world.physics_mut().insert_body(body);
-        let colliders = colliders
+        let colliders = model
+            .colliders()
             .iter()
             .map(|c| world.physics_mut().insert_collider(c.clone(), Some(handle)))
             .collect();
@@ -67,6 +67,11 @@ impl Chassis {
             steps: 0,
         };
         (chassis, colliders)
+    }
+
+    /// The room's temperature now, °C.
+    pub fn room_temperature(&self) -> f64 {
+        self.world.pen().data().room.temperature
     }
 
     /// Simulated seconds since the start.
@@ -115,6 +120,35 @@ impl Chassis {
             -s * vx + c * vy,
             f64::from(body.angvel().z),
         ]
+    }
+
+    /// One physics step of the world with the body pushed by `wrench` (forward and leftward
+    /// force, N, and torque, N·m, in the body frame at heading `theta`), or, `held` in the
+    /// air, going nowhere.
+    pub fn push_and_step(&mut self, theta: f64, wrench: [f64; 3], held: bool) {
+        let body = self.rigid_body_mut();
+        body.reset_forces(true);
+        body.reset_torques(true);
+        if held {
+            body.set_linvel(Vector::ZERO, true);
+            body.set_angvel(Vector::ZERO, true);
+        } else {
+            let (s, c) = theta.sin_cos();
+            let [fx, fy, tz] = wrench;
+            body.add_force(
+                Vector::new((c * fx - s * fy) as f32, (s * fx + c * fy) as f32, 0.0),
+                true,
+            );
+            body.add_torque(Vector::new(0.0, 0.0, tz as f32), true);
+        }
+        self.world.step();
+    }
+
+    /// Counts a physics step done, and moves the pen's lamps and room light on to the new time.
+    pub fn finish_step(&mut self) {
+        self.steps += 1;
+        let time = self.time();
+        self.world.advance_environment(time, PHYSICS_STEP);
     }
 
     /// Errors when the body overlaps anything fixed.
@@ -180,3 +214,120 @@ impl Chassis {
             && facing >= 30f64.to_radians().cos()
     }
 }
+
+/// What the two simulated robots write the same way around their [`Chassis`], inside their
+/// module (`$robot`, its `$model` type, what its base origin is, the path of its battery
+/// parameters in its configuration, and further fields for its `Debug`): the accessors of the
+/// body, world, battery and dock, `Debug`, and the [`Robot`](horde_robot::Robot) seam, whose
+/// `step` runs the robot's own `run_command` and then samples.
+macro_rules! sim_robot {
+    (
+        $robot:ident,
+        $model:ty,
+        origin: $origin:literal,
+        battery: $($battery:ident).+,
+        debug: [$($field:ident),*]
+    ) => {
+        impl std::fmt::Debug for $robot {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.debug_struct(stringify!($robot))
+                    .field("time", &self.time())
+                    .field("pose", &self.pose())
+                    $(.field(stringify!($field), &self.$field))*
+                    .field("world", &self.chassis.world)
+                    .finish_non_exhaustive()
+            }
+        }
+
+        impl $robot {
+            /// The configuration it was built with.
+            pub fn config(&self) -> &SimConfig {
+                &self.config
+            }
+
+            /// The pen, its rapier world, lamps and room light.
+            pub fn world(&self) -> &World {
+                &self.chassis.world
+            }
+
+            /// The pen's changeable state: lamps, room light, floor (see [`World`]).
+            pub fn world_mut(&mut self) -> &mut World {
+                &mut self.chassis.world
+            }
+
+            /// The robot's body, wheels and sensor mounts.
+            pub fn model(&self) -> &$model {
+                &self.model
+            }
+
+            /// The chassis's rapier handle in [`world`](Self::world)'s physics.
+            pub fn body_handle(&self) -> RigidBodyHandle {
+                self.chassis.body
+            }
+
+            /// Simulated seconds since the start.
+            pub fn time(&self) -> f64 {
+                self.chassis.time()
+            }
+
+            #[doc = concat!(
+                "Where the robot is: the base frame's origin (", $origin, ") on the floor, and its ",
+                "heading. Ground truth, for tests, reports and the renderer; the learner never ",
+                "sees it."
+            )]
+            pub fn pose(&self) -> Pose2 {
+                self.chassis.pose()
+            }
+
+            /// The chassis's velocity: world-frame m/s of the base origin and rad/s.
+            pub fn velocity(&self) -> [f64; 3] {
+                self.chassis.velocity()
+            }
+
+            /// Puts a fully charged pack in (a person swapping the battery during a long run, as
+            /// the thesis's 8.5-hour training set of §6.3 needed: a pack lasts 6–8 hours).
+            pub fn replace_battery(&mut self) {
+                let params = BatteryParams {
+                    initial_charge: 1.0,
+                    ..self.$($battery).+.clone()
+                };
+                self.battery = Battery::new(&params);
+            }
+
+            /// The battery's state of charge, 0…1.
+            pub fn battery_charge(&self) -> f64 {
+                self.battery.charge
+            }
+
+            /// The charger's state.
+            pub fn charge_state(&self) -> ChargeState {
+                self.battery.state
+            }
+
+            /// Whether the charging contacts touch the dock's.
+            pub fn is_docked(&self) -> bool {
+                self.docked
+            }
+        }
+
+        impl Robot for $robot {
+            fn legend(&self) -> &Legend {
+                &self.legend
+            }
+
+            fn actions(&self) -> &ActionSet {
+                &self.actions
+            }
+
+            fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
+                self.run_command(command)?;
+                Ok(self.sample())
+            }
+
+            fn observe(&mut self) -> Result<Observation, RobotError> {
+                Ok(self.sample())
+            }
+        }
+    };
+}
+pub(super) use sim_robot;

@@ -52,7 +52,7 @@ use rand_distr::StandardNormal;
 use rapier3d::math::Vector;
 use rapier3d::prelude::{ColliderHandle, MassProperties, RigidBodyHandle};
 
-use super::battery::{Battery, ChargeState};
+use super::battery::{Battery, BatteryParams, ChargeState, motor_power};
 use super::chassis::{Chassis, GRAVITY};
 use super::config::{Pose2, SimConfig};
 use super::create_model::CreateModel;
@@ -121,17 +121,6 @@ pub struct SimCreate {
     pub(super) rng: ChaCha8Rng,
 }
 
-impl std::fmt::Debug for SimCreate {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SimCreate")
-            .field("time", &self.time())
-            .field("pose", &self.pose())
-            .field("cargo", &self.cargo)
-            .field("world", &self.chassis.world)
-            .finish_non_exhaustive()
-    }
-}
-
 fn dot(a: V3, b: V3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -149,10 +138,8 @@ impl SimCreate {
         config.check_for_create()?;
         let legend = create_legend();
         let channels = Channels::new(&legend).expect("the Create legend has every channel");
-        let world = World::new(pen);
-        let room = world.pen().data().room.temperature;
-        let (mut chassis, colliders) =
-            Chassis::new(world, model.body().clone(), model.colliders(), config.start);
+        let (mut chassis, colliders) = Chassis::new(pen, &model.chassis, config.start);
+        let room = chassis.room_temperature();
         let chassis_mass = {
             let physics = chassis.world.physics_mut();
             let rb = &mut physics.bodies[chassis.body];
@@ -202,47 +189,6 @@ impl SimCreate {
         robot.docked = robot.chassis.contacts_on_dock(&robot.model.charge_contacts);
         robot.dropped = robot.supports_lifted();
         Ok(robot)
-    }
-
-    /// The configuration it was built with.
-    pub fn config(&self) -> &SimConfig {
-        &self.config
-    }
-
-    /// The pen, its rapier world, lamps and room light.
-    pub fn world(&self) -> &World {
-        &self.chassis.world
-    }
-
-    /// The pen's changeable state: lamps, room light, floor (see [`World`]).
-    pub fn world_mut(&mut self) -> &mut World {
-        &mut self.chassis.world
-    }
-
-    /// The robot's body, wheels and sensor mounts.
-    pub fn model(&self) -> &CreateModel {
-        &self.model
-    }
-
-    /// The chassis's rapier handle in [`world`](Self::world)'s physics.
-    pub fn body_handle(&self) -> RigidBodyHandle {
-        self.chassis.body
-    }
-
-    /// Simulated seconds since the start.
-    pub fn time(&self) -> f64 {
-        self.chassis.time()
-    }
-
-    /// Where the robot is: the base frame's origin (the middle of the axle) on the floor, and
-    /// its heading. Ground truth, for tests, reports and the renderer; the learner never sees it.
-    pub fn pose(&self) -> Pose2 {
-        self.chassis.pose()
-    }
-
-    /// The chassis's velocity: world-frame m/s of the base origin and rad/s.
-    pub fn velocity(&self) -> [f64; 3] {
-        self.chassis.velocity()
     }
 
     /// Picks the robot up and puts it down at `pose`, at rest. Errors: it would overlap
@@ -316,30 +262,6 @@ impl SimCreate {
         }
     }
 
-    /// Puts a fully charged pack in (a person swapping the battery during a long run).
-    pub fn replace_battery(&mut self) {
-        let params = super::battery::BatteryParams {
-            initial_charge: 1.0,
-            ..self.config.create.battery.clone()
-        };
-        self.battery = Battery::new(&params);
-    }
-
-    /// The battery's state of charge, 0…1.
-    pub fn battery_charge(&self) -> f64 {
-        self.battery.charge
-    }
-
-    /// The charger's state.
-    pub fn charge_state(&self) -> ChargeState {
-        self.battery.state
-    }
-
-    /// Whether the charging contacts touch the dock's.
-    pub fn is_docked(&self) -> bool {
-        self.docked
-    }
-
     /// The wheel motors' currents, left then right, A (signed: > 0 driving forward).
     pub fn motor_currents(&self) -> [f64; 2] {
         self.current
@@ -347,13 +269,13 @@ impl SimCreate {
 
     /// The mass, centre of mass (base frame) and yaw inertia of body and cargo together.
     fn mass_properties(&self) -> (f64, V3, f64) {
-        let m = &self.model;
-        let total = m.mass + self.cargo;
-        let c =
-            [0, 1, 2].map(|k| (m.mass * m.center_of_mass[k] + self.cargo * m.cargo_bay[k]) / total);
+        let (m, body) = (&self.model, &self.model.chassis);
+        let total = body.mass + self.cargo;
+        let c = [0, 1, 2]
+            .map(|k| (body.mass * body.center_of_mass[k] + self.cargo * m.cargo_bay[k]) / total);
         let d2 = |p: V3| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
-        let inertia = m.yaw_inertia
-            + m.mass * d2(m.center_of_mass)
+        let inertia = body.yaw_inertia
+            + body.mass * d2(body.center_of_mass)
             + self.cargo * d2(m.cargo_bay)
             + cargo_own_inertia(self.cargo);
         (total, c, inertia)
@@ -383,6 +305,15 @@ impl SimCreate {
                 supported: "drive_direct, discrete".into(),
             }),
         }
+    }
+
+    /// One control period under `command`.
+    fn run_command(&mut self, command: &Command) -> Result<(), RobotError> {
+        self.target = self.target_of(command)?;
+        for _ in 0..self.steps_per_control {
+            self.physics_step();
+        }
+        Ok(())
     }
 
     /// One 5 ms physics step (see the module docs).
@@ -531,38 +462,16 @@ impl SimCreate {
             self.current[i] = (self.applied[i] - k * omega[i]) / resistance;
         }
 
-        {
-            let body = self.chassis.rigid_body_mut();
-            body.reset_forces(true);
-            body.reset_torques(true);
-            if self.dropped.iter().all(|&d| d) {
-                // Held in the air: the body goes nowhere.
-                body.set_linvel(Vector::ZERO, true);
-                body.set_angvel(Vector::ZERO, true);
-            } else {
-                let (s, cs) = pose.theta.sin_cos();
-                let f = [0, 1, 2].map(|r| mass[r] * (u[r] - u0[r]) / dt);
-                body.add_force(
-                    Vector::new(
-                        (cs * f[0] - s * f[1]) as f32,
-                        (s * f[0] + cs * f[1]) as f32,
-                        0.0,
-                    ),
-                    true,
-                );
-                body.add_torque(Vector::new(0.0, 0.0, f[2] as f32), true);
-            }
-        }
-        self.chassis.world.step();
+        let wrench = [0, 1, 2].map(|r| mass[r] * (u[r] - u0[r]) / dt);
+        let held = self.dropped.iter().all(|&d| d);
+        self.chassis.push_and_step(pose.theta, wrench, held);
         self.omega = omega;
 
         // Power and the pack's temperature.
-        let power: f64 = (0..2)
-            .map(|i| (self.applied[i] * self.current[i]).max(0.0))
-            .sum();
+        let power = motor_power(&self.applied, &self.current);
         self.docked = self.chassis.contacts_on_dock(&self.model.charge_contacts);
         self.battery.advance(&p.battery, power, self.docked, dt);
-        let room = self.chassis.world.pen().data().room.temperature;
+        let room = self.chassis.room_temperature();
         let heat = self.battery.current.powi(2) * p.battery.internal_resistance;
         let target = room + heat * p.battery_thermal_resistance;
         let decay = (-dt / (p.battery_heat_capacity * p.battery_thermal_resistance)).exp();
@@ -575,9 +484,7 @@ impl SimCreate {
         let pressed = self.bumper_contacts();
         self.pressed[0] |= pressed[0];
         self.pressed[1] |= pressed[1];
-        self.chassis.steps += 1;
-        let time = self.time();
-        self.chassis.world.advance_environment(time, dt);
+        self.chassis.finish_step();
         if self.chassis.steps.is_multiple_of(self.steps_per_cycle) {
             self.close_packet();
         }
@@ -589,30 +496,10 @@ fn cargo_own_inertia(kg: f64) -> f64 {
     kg * (0.15f64.powi(2) + 0.20f64.powi(2)) / 12.0
 }
 
-impl Robot for SimCreate {
-    fn legend(&self) -> &Legend {
-        &self.legend
-    }
-
-    fn actions(&self) -> &ActionSet {
-        &self.actions
-    }
-
-    fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
-        self.target = self.target_of(command)?;
-        for _ in 0..self.steps_per_control {
-            self.physics_step();
-        }
-        Ok(self.sample())
-    }
-
-    fn observe(&mut self) -> Result<Observation, RobotError> {
-        Ok(self.sample())
-    }
-}
-
-/// Compile-time check: the simulated robot can cross threads.
-const _: () = {
-    fn send<T: Send>() {}
-    let _ = send::<SimCreate>;
-};
+super::chassis::sim_robot!(
+    SimCreate,
+    CreateModel,
+    origin: "the middle of the axle",
+    battery: config.create.battery,
+    debug: [cargo]
+);

@@ -11,12 +11,8 @@
 //! the wheels are not bodies of their own: the differential drive applies their traction to
 //! the chassis.
 
-use std::path::Path;
-
-use rapier3d::prelude::{Collider, RigidBody};
-
-use super::error::{SimError, read_text};
-use super::model::{Mount, UrdfTree, V3};
+use super::error::SimError;
+use super::model::{ChassisModel, Mount, RobotModel, UrdfTree, V3};
 
 pub use horde_robot::CREATE_URDF;
 
@@ -50,15 +46,7 @@ pub struct CameraMount {
 /// and a caster, the cargo bay, and the sensor mounts.
 #[derive(Clone, Debug)]
 pub struct CreateModel {
-    name: String,
-    body: RigidBody,
-    colliders: Vec<Collider>,
-    /// kg, without cargo.
-    pub mass: f64,
-    /// kg·m² about the vertical axis through the centre of mass.
-    pub yaw_inertia: f64,
-    /// The centre of mass, base frame, m.
-    pub center_of_mass: V3,
+    pub chassis: ChassisModel,
     /// Left, then right.
     pub wheels: [DriveWheel; 2],
     /// The distance between the wheels' contacts, m.
@@ -75,8 +63,6 @@ pub struct CreateModel {
     pub ir_receiver: Mount,
     pub charge_contacts: Mount,
     pub camera: CameraMount,
-    /// The farthest point of the body from the base origin, horizontally, m.
-    pub reach: f64,
 }
 
 impl CreateModel {
@@ -85,15 +71,10 @@ impl CreateModel {
         Self::from_urdf_str(CREATE_URDF, "urdf/create.urdf")
             .expect("the bundled URDF is valid (checked by its tests)")
     }
+}
 
-    /// Reads a Create URDF file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, SimError> {
-        let (text, name) = read_text(path.as_ref())?;
-        Self::from_urdf_str(&text, &name)
-    }
-
-    /// Builds the model from URDF text; `source_name` starts every error message.
-    pub fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, SimError> {
+impl RobotModel for CreateModel {
+    fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, SimError> {
         let tree = UrdfTree::parse(text, source_name)?;
         let mut wheels = Vec::with_capacity(2);
         for (joint_name, side) in [("wheel_left_joint", 1.0), ("wheel_right_joint", -1.0)] {
@@ -155,15 +136,8 @@ impl CreateModel {
                 up: [f.rotation[0][2], f.rotation[1][2], f.rotation[2][2]],
             }
         };
-        let (mass, yaw_inertia, center_of_mass) = tree.root_inertial()?;
-        let (body, colliders, reach) = tree.chassis()?;
         Ok(CreateModel {
-            name: tree.robot.name.clone(),
-            body,
-            colliders,
-            mass,
-            yaw_inertia,
-            center_of_mass,
+            chassis: tree.chassis()?,
             wheels,
             track,
             caster,
@@ -173,24 +147,7 @@ impl CreateModel {
             ir_receiver: tree.mount("ir_receiver")?,
             charge_contacts: tree.mount("charge_contacts")?,
             camera,
-            reach,
         })
-    }
-
-    /// The robot's name in its URDF.
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-
-    /// The chassis body as rapier-urdf built it (mass properties from the URDF, x, y and yaw
-    /// free), at the origin.
-    pub fn body(&self) -> &RigidBody {
-        &self.body
-    }
-
-    /// The chassis colliders, relative to the body.
-    pub fn colliders(&self) -> &[Collider] {
-        &self.colliders
     }
 }
 
@@ -201,8 +158,8 @@ mod tests {
     #[test]
     fn the_bundled_urdf_is_the_create() {
         let m = CreateModel::create();
-        assert_eq!(m.name(), "create");
-        assert_eq!(m.colliders().len(), 1, "the round body");
+        assert_eq!(m.chassis.name(), "create");
+        assert_eq!(m.chassis.colliders().len(), 1, "the round body");
         assert!((m.track - 0.258).abs() < 1e-9, "{}", m.track);
         assert!(
             m.wheels
@@ -210,7 +167,8 @@ mod tests {
                 .all(|w| w.radius == 0.036 && w.friction > 0.0)
         );
         // The bounding box's corner: at least the radius, at most its √2 multiple.
-        assert!(m.reach >= 0.165 && m.reach < 0.24, "{}", m.reach);
+        let reach = m.chassis.reach;
+        assert!((0.165..0.24).contains(&reach), "{reach}");
         assert!(m.caster[0] > 0.1, "the caster is at the front");
         // The wall sensor looks right; the cliff sensors look down, two on each side.
         assert!((m.wall.direction[1] + 1.0).abs() < 1e-9, "{:?}", m.wall);
@@ -227,7 +185,7 @@ mod tests {
             "{:?}",
             m.camera
         );
-        assert_eq!(m.mass, 3.6);
+        assert_eq!(m.chassis.mass, 3.6);
     }
 
     #[test]

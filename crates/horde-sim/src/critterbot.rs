@@ -12,10 +12,9 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use rapier3d::math::Vector;
 use rapier3d::prelude::RigidBodyHandle;
 
-use super::battery::{Battery, BatteryParams, ChargeState};
+use super::battery::{Battery, BatteryParams, ChargeState, motor_power};
 use super::chassis::{Chassis, GRAVITY, wrap};
 use super::config::{Pose2, SimConfig};
 use super::drive::{self, WheelInput};
@@ -140,16 +139,6 @@ pub struct SimCritterbot {
     pub(super) rng: ChaCha8Rng,
 }
 
-impl std::fmt::Debug for SimCritterbot {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SimCritterbot")
-            .field("time", &self.time())
-            .field("pose", &self.pose())
-            .field("world", &self.chassis.world)
-            .finish_non_exhaustive()
-    }
-}
-
 impl SimCritterbot {
     /// The bundled Critterbot (`urdf/critterbot.urdf`) in the bundled pen (`assets/pen.toml`).
     pub fn in_rlai_pen(config: SimConfig) -> Result<Self, SimError> {
@@ -162,17 +151,15 @@ impl SimCritterbot {
         config.check()?;
         let legend = critterbot_legend();
         let channels = Channels::new(&legend).expect("the Critterbot legend has every channel");
-        let world = World::new(pen);
-        let room = world.pen().data().room.temperature;
-        let (chassis, _) =
-            Chassis::new(world, model.body().clone(), model.colliders(), config.start);
+        let (chassis, _) = Chassis::new(pen, &model.chassis, config.start);
+        let room = chassis.room_temperature();
 
         // Static wheel loads: Σ Nᵢ = m g, Σ Nᵢ pᵢ = m g c (the centre of mass over the
         // support triangle).
         let loads = {
             let p = model.wheels.map(|w| w.contact);
-            let c = model.center_of_mass;
-            let weight = model.mass * GRAVITY;
+            let c = model.chassis.center_of_mass;
+            let weight = model.chassis.mass * GRAVITY;
             let a = [
                 [1.0, 1.0, 1.0],
                 [p[0][0], p[1][0], p[2][0]],
@@ -184,7 +171,7 @@ impl SimCritterbot {
         if loads.iter().any(|&n| !(n.is_finite() && n > 0.0)) {
             return Err(SimError::config(
                 "model.center_of_mass",
-                format!("{:?}", model.center_of_mass),
+                format!("{:?}", model.chassis.center_of_mass),
                 "the centre of mass must lie over the wheels' support triangle",
             ));
         }
@@ -266,47 +253,6 @@ impl SimCritterbot {
         }
     }
 
-    /// The configuration it was built with.
-    pub fn config(&self) -> &SimConfig {
-        &self.config
-    }
-
-    /// The pen, its rapier world, lamps and room light.
-    pub fn world(&self) -> &World {
-        &self.chassis.world
-    }
-
-    /// The pen's changeable state: lamps, room light, floor (see [`World`]).
-    pub fn world_mut(&mut self) -> &mut World {
-        &mut self.chassis.world
-    }
-
-    /// The robot's body, wheels and sensor mounts.
-    pub fn model(&self) -> &CritterbotModel {
-        &self.model
-    }
-
-    /// The chassis's rapier handle in [`world`](Self::world)'s physics.
-    pub fn body_handle(&self) -> RigidBodyHandle {
-        self.chassis.body
-    }
-
-    /// Simulated seconds since the start.
-    pub fn time(&self) -> f64 {
-        self.chassis.time()
-    }
-
-    /// Where the robot is: the base frame's origin (the body's centre) on the floor, and its
-    /// heading. Ground truth, for tests and reports; the learner never sees it.
-    pub fn pose(&self) -> Pose2 {
-        self.chassis.pose()
-    }
-
-    /// The chassis's velocity: world-frame m/s of the base origin and rad/s.
-    pub fn velocity(&self) -> [f64; 3] {
-        self.chassis.velocity()
-    }
-
     /// Picks the robot up and puts it down at `pose`, at rest. Errors: it would overlap
     /// something there (it is then put back).
     pub fn set_pose(&mut self, pose: Pose2) -> Result<(), SimError> {
@@ -315,31 +261,6 @@ impl SimCritterbot {
         self.reset_history();
         self.docked = self.chassis.contacts_on_dock(&self.model.charge_contacts);
         Ok(())
-    }
-
-    /// Puts a fully charged pack in (a person swapping the battery during a long recording,
-    /// as the thesis's 8.5-hour training set of §6.3 needed: a pack lasts 6–8 hours).
-    pub fn replace_battery(&mut self) {
-        let params = BatteryParams {
-            initial_charge: 1.0,
-            ..self.config.battery.clone()
-        };
-        self.battery = Battery::new(&params);
-    }
-
-    /// The battery's state of charge, 0…1.
-    pub fn battery_charge(&self) -> f64 {
-        self.battery.charge
-    }
-
-    /// The charger's state.
-    pub fn charge_state(&self) -> ChargeState {
-        self.battery.state
-    }
-
-    /// Whether the charging contacts touch the dock's.
-    pub fn is_docked(&self) -> bool {
-        self.docked
     }
 
     /// The windings' temperatures, °C.
@@ -383,6 +304,15 @@ impl SimCritterbot {
                 supported: "voltages, wheel_velocities, xy_theta, discrete".into(),
             }),
         }
+    }
+
+    /// One control period under `command`.
+    fn run_command(&mut self, command: &Command) -> Result<(), RobotError> {
+        let drive = self.drive_of(command)?;
+        for _ in 0..self.steps_per_control {
+            self.physics_step(drive);
+        }
+        Ok(())
     }
 
     /// One 5 ms physics step under `drive`.
@@ -458,29 +388,12 @@ impl SimCritterbot {
             &inputs,
             dt,
         );
-        {
-            let body = self.chassis.rigid_body_mut();
-            body.reset_forces(true);
-            body.reset_torques(true);
-            if lifted == 3 {
-                // Held in the air: the body goes nowhere.
-                body.set_linvel(Vector::ZERO, true);
-                body.set_angvel(Vector::ZERO, true);
-            } else {
-                let (s, c) = pose.theta.sin_cos();
-                let [fx, fy, tz] = out.wrench;
-                body.add_force(
-                    Vector::new((c * fx - s * fy) as f32, (s * fx + c * fy) as f32, 0.0),
-                    true,
-                );
-                body.add_torque(Vector::new(0.0, 0.0, tz as f32), true);
-            }
-        }
-        self.chassis.world.step();
+        self.chassis
+            .push_and_step(pose.theta, out.wrench, lifted == 3);
         self.omega = out.omega;
         self.current = out.current;
 
-        let room = self.chassis.world.pen().data().room.temperature;
+        let room = self.chassis.room_temperature();
         let heat: [f64; 3] = std::array::from_fn(|i| {
             let w = &self.model.wheels[i];
             let speed = self.omega[i].abs();
@@ -488,15 +401,11 @@ impl SimCritterbot {
                 + (w.friction + w.damping * speed) * speed
         });
         self.thermal.advance(&self.config.thermal, room, heat, dt);
-        let power: f64 = (0..3)
-            .map(|i| (self.applied[i] * self.current[i]).max(0.0))
-            .sum();
+        let power = motor_power(&self.applied, &self.current);
         self.docked = self.chassis.contacts_on_dock(&self.model.charge_contacts);
         self.battery
             .advance(&self.config.battery, power, self.docked, dt);
-        self.chassis.steps += 1;
-        let time = self.time();
-        self.chassis.world.advance_environment(time, dt);
+        self.chassis.finish_step();
 
         let last = self.history.last().map_or(pose.theta, |k| k.heading);
         let theta = self.pose().theta;
@@ -528,30 +437,10 @@ fn solve_general3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
     })
 }
 
-impl Robot for SimCritterbot {
-    fn legend(&self) -> &Legend {
-        &self.legend
-    }
-
-    fn actions(&self) -> &ActionSet {
-        &self.actions
-    }
-
-    fn step(&mut self, command: &Command) -> Result<Observation, RobotError> {
-        let drive = self.drive_of(command)?;
-        for _ in 0..self.steps_per_control {
-            self.physics_step(drive);
-        }
-        Ok(self.sample())
-    }
-
-    fn observe(&mut self) -> Result<Observation, RobotError> {
-        Ok(self.sample())
-    }
-}
-
-/// Compile-time check: the simulated robot can cross threads.
-const _: () = {
-    fn send<T: Send>() {}
-    let _ = send::<SimCritterbot>;
-};
+super::chassis::sim_robot!(
+    SimCritterbot,
+    CritterbotModel,
+    origin: "the body's centre",
+    battery: config.battery,
+    debug: []
+);

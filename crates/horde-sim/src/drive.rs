@@ -83,7 +83,7 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
 
 /// The rows `Jᵢ` (rim) and `Lᵢ` (rollers) of each wheel about the centre of mass.
 pub(crate) fn jacobians(model: &CritterbotModel) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
-    let c = model.center_of_mass;
+    let c = model.chassis.center_of_mass;
     let row = |p: [f64; 3], d: [f64; 3]| {
         let (rx, ry) = (p[0] - c[0], p[1] - c[1]);
         [d[0], d[1], rx * d[1] - ry * d[0]]
@@ -106,7 +106,11 @@ pub(crate) fn solve(
     dt: f64,
 ) -> DriveOutput {
     let (j, l) = rows;
-    let m = [model.mass, model.mass, model.yaw_inertia];
+    let m = [
+        model.chassis.mass,
+        model.chassis.mass,
+        model.chassis.yaw_inertia,
+    ];
     let k = motor.torque_constant;
     let c = motor.slip_stiffness;
     let eps_w = motor.friction_smoothing;

@@ -65,7 +65,7 @@ pub use create_model::{CREATE_URDF, CameraMount, CreateModel, DriveWheel};
 pub use create_sensors::{BUMPER_FORCE, BUMPER_OVERLAP_DEG};
 pub use critterbot::SimCritterbot;
 pub use error::SimError;
-pub use model::{CRITTERBOT_URDF, CritterbotModel, Mount, Wheel};
+pub use model::{CRITTERBOT_URDF, ChassisModel, CritterbotModel, Mount, RobotModel, Wheel};
 pub use motor::{MotorParams, PidParams, ThermalParams};
 pub use pen::{
     DockData, EarthFieldData, FloorData, LampData, LampSwitch, MagnetData, ObstacleData, Pen,
@@ -75,3 +75,10 @@ pub use world::{PHYSICS_STEP, World};
 
 /// Where a camera is and where it looks, and a pose on the floor: the robot seam's.
 pub use horde_robot::CameraPose;
+
+/// Compile-time check: the simulated robots can cross threads.
+const _: () = {
+    fn send<T: Send>() {}
+    let _ = send::<SimCritterbot>;
+    let _ = send::<SimCreate>;
+};

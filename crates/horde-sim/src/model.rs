@@ -206,10 +206,12 @@ impl UrdfTree {
         Ok((mass, yaw_inertia, com_frame.translation))
     }
 
-    /// The chassis: rapier-urdf's body and colliders for the root link, and the farthest
-    /// point of its colliders from the root origin, horizontally (m). It stays upright and on
-    /// the floor (only x, y and yaw move), and never sleeps.
-    pub fn chassis(&self) -> Result<(RigidBody, Vec<Collider>, f64), SimError> {
+    /// The chassis: rapier-urdf's body and colliders for the root link with its mass
+    /// properties ([`root_inertial`](Self::root_inertial)), and the farthest point of its
+    /// colliders from the root origin, horizontally (m). It stays upright and on the floor
+    /// (only x, y and yaw move), and never sleeps.
+    pub fn chassis(&self) -> Result<ChassisModel, SimError> {
+        let (mass, yaw_inertia, center_of_mass) = self.root_inertial()?;
         let options = UrdfLoaderOptions {
             rigid_body_blueprint: RigidBodyBuilder::dynamic()
                 .can_sleep(false)
@@ -243,7 +245,15 @@ impl UrdfTree {
                 }
             }
         }
-        Ok((base.body, colliders, reach))
+        Ok(ChassisModel {
+            name: self.robot.name.clone(),
+            body: base.body,
+            colliders,
+            mass,
+            yaw_inertia,
+            center_of_mass,
+            reach,
+        })
     }
 }
 
@@ -362,6 +372,53 @@ pub struct Mount {
     pub direction: V3,
 }
 
+/// What a robot model reads off its URDF's root link: the robot's name, the chassis body with
+/// its colliders as rapier-urdf builds them, its mass properties, and its reach.
+#[derive(Clone, Debug)]
+pub struct ChassisModel {
+    name: String,
+    body: RigidBody,
+    colliders: Vec<Collider>,
+    /// kg (the Create's without cargo).
+    pub mass: f64,
+    /// kg·m² about the vertical axis through the centre of mass.
+    pub yaw_inertia: f64,
+    /// The centre of mass, base frame, m.
+    pub center_of_mass: V3,
+    /// The farthest point of the body from the base origin, horizontally, m.
+    pub reach: f64,
+}
+
+impl ChassisModel {
+    /// The robot's name in its URDF.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The chassis body as rapier-urdf built it (mass properties from the URDF, x, y and yaw
+    /// free), at the origin.
+    pub fn body(&self) -> &RigidBody {
+        &self.body
+    }
+
+    /// The chassis colliders, relative to the body.
+    pub fn colliders(&self) -> &[Collider] {
+        &self.colliders
+    }
+}
+
+/// A robot model read from a URDF ([`CritterbotModel`], [`CreateModel`](super::CreateModel)).
+pub trait RobotModel: Sized {
+    /// Builds the model from URDF text; `source_name` starts every error message.
+    fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, SimError>;
+
+    /// Reads a URDF file of this robot.
+    fn from_file(path: impl AsRef<Path>) -> Result<Self, SimError> {
+        let (text, name) = read_text(path.as_ref())?;
+        Self::from_urdf_str(&text, &name)
+    }
+}
+
 /// One omni wheel, in the base frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wheel {
@@ -387,15 +444,7 @@ pub struct Wheel {
 /// wheels, and the sensor mounts.
 #[derive(Clone, Debug)]
 pub struct CritterbotModel {
-    name: String,
-    body: RigidBody,
-    colliders: Vec<Collider>,
-    /// kg.
-    pub mass: f64,
-    /// kg·m² about the vertical axis through the centre of mass.
-    pub yaw_inertia: f64,
-    /// The centre of mass, base frame, m.
-    pub center_of_mass: V3,
+    pub chassis: ChassisModel,
     pub wheels: [Wheel; 3],
     pub ir_distance: [Mount; 10],
     pub light: [Mount; 4],
@@ -404,8 +453,6 @@ pub struct CritterbotModel {
     pub imu: Mount,
     pub magnetometer: Mount,
     pub charge_contacts: Mount,
-    /// The farthest point of the body from the base origin, horizontally, m.
-    pub reach: f64,
 }
 
 impl CritterbotModel {
@@ -414,15 +461,10 @@ impl CritterbotModel {
         Self::from_urdf_str(CRITTERBOT_URDF, "urdf/critterbot.urdf")
             .expect("the bundled URDF is valid (checked by its tests)")
     }
+}
 
-    /// Reads a Critterbot URDF file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, SimError> {
-        let (text, name) = read_text(path.as_ref())?;
-        Self::from_urdf_str(&text, &name)
-    }
-
-    /// Builds the model from URDF text; `source_name` starts every error message.
-    pub fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, SimError> {
+impl RobotModel for CritterbotModel {
+    fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, SimError> {
         let err = |m: String| SimError::urdf(source_name, m);
         let tree = UrdfTree::parse(text, source_name)?;
         let robot = &tree.robot;
@@ -495,16 +537,8 @@ impl CritterbotModel {
             });
         }
 
-        let (mass, yaw_inertia, center_of_mass) = tree.root_inertial()?;
-        let (body, colliders, reach) = tree.chassis()?;
-
         Ok(CritterbotModel {
-            name: robot.name.clone(),
-            body,
-            colliders,
-            mass,
-            yaw_inertia,
-            center_of_mass,
+            chassis: tree.chassis()?,
             wheels: wheels.try_into().expect("three wheels"),
             ir_distance: mounts("ir_distance", 10)?.try_into().expect("ten mounts"),
             light: mounts("light", 4)?.try_into().expect("four mounts"),
@@ -513,24 +547,7 @@ impl CritterbotModel {
             imu: mount("imu")?,
             magnetometer: mount("magnetometer")?,
             charge_contacts: mount("charge_contacts")?,
-            reach,
         })
-    }
-
-    /// The robot's name in its URDF.
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-
-    /// The chassis body as rapier-urdf built it (mass properties from the URDF, x, y and yaw
-    /// free), at the origin.
-    pub fn body(&self) -> &RigidBody {
-        &self.body
-    }
-
-    /// The chassis colliders, relative to the body.
-    pub fn colliders(&self) -> &[Collider] {
-        &self.colliders
     }
 }
 
@@ -541,8 +558,8 @@ mod tests {
     #[test]
     fn the_bundled_urdf_matches_the_robot_seam() {
         let m = CritterbotModel::critterbot();
-        assert_eq!(m.name(), "critterbot");
-        assert_eq!(m.colliders().len(), 2, "a cylinder and the tail");
+        assert_eq!(m.chassis.name(), "critterbot");
+        assert_eq!(m.chassis.colliders().len(), 2, "a cylinder and the tail");
         for (w, deg) in m.wheels.iter().zip(CRITTERBOT_WHEEL_ANGLES_DEG) {
             let phi = deg.to_radians();
             assert!((w.drive[0] + phi.sin()).abs() < 1e-9, "{w:?}");
@@ -558,8 +575,8 @@ mod tests {
             (m.light[3].direction[1] + 1.0).abs() < 1e-9,
             "Light3 faces right"
         );
-        assert!(m.reach > 0.25 && m.reach < 0.32, "{}", m.reach);
-        assert_eq!(m.mass, 6.0);
+        assert!(m.chassis.reach > 0.25 && m.chassis.reach < 0.32);
+        assert_eq!(m.chassis.mass, 6.0);
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //! D  rows of x̄':   U −= κ x̄'           (κ = α γ'(1−λ) c r), and the new wᵀx̄' (the prediction)
 //! ```
 
-use super::group::{self, Columns, LazyTrace, Schedule, fold_part};
+use super::group::{self, Columns, LazyTrace, Schedule, TickContext, fold_part};
 use super::td::C_MIN;
 use crate::{
     Cumulant, DemonStatus, Signals, SparseVec, StateActionLayout, Step, StepSize, TargetPolicy,
@@ -67,12 +67,10 @@ struct Shared<'a> {
     c: f64,
     q: f64,
     ex_a: f64,
-    gamma_tp1: f64,
     lambda: f64,
     norm_x_a: f64,
-    signals_tp1: Signals<'a>,
-    tick: u64,
-    kernel: super::Kernel,
+    /// The signals at `t+1`, `γ_{t+1}`, the tick and the kernel.
+    now: TickContext<'a>,
 }
 
 #[derive(Clone, Debug)]
@@ -169,31 +167,22 @@ impl GqBlock {
         let mut kappa_w = [0.0f64; GQ_BLOCK];
         let mut kappa_h = [0.0f64; GQ_BLOCK];
         for i in 0..self.demons.len() {
-            if self.status[i] != DemonStatus::Learning {
-                continue;
-            }
             let demon = &self.demons[i];
-            let Some(z_tp1) = super::cumulant_or_fault(
-                &demon.cumulant,
-                &s.signals_tp1,
-                s.gamma_tp1,
-                &mut self.status[i],
-                s.tick,
-            ) else {
+            let Some(z_tp1) = s.now.cumulant(&demon.cumulant, &mut self.status[i]) else {
                 continue;
             };
             let at = |step: StepSize| step.for_norm(s.norm_x_a);
             let (alpha, alpha_h) = (at(demon.alpha), at(demon.alpha_h));
-            let delta = z_tp1 + s.gamma_tp1 * v_bar[i] - v_a[i];
+            let delta = z_tp1 + s.now.gamma_tp1 * v_bar[i] - v_a[i];
             self.delta[i] = delta;
             let e_dot_h = s.c * self.r[i];
             self.d[i] += alpha * delta * s.c;
-            kappa_w[i] = alpha * s.gamma_tp1 * (1.0 - s.lambda) * e_dot_h;
+            kappa_w[i] = alpha * s.now.gamma_tp1 * (1.0 - s.lambda) * e_dot_h;
             let a_h = alpha_h * delta * s.c;
             self.g[i] += a_h;
             kappa_h[i] = alpha_h * hx[i];
             self.r[i] += a_h * s.q - kappa_h[i] * s.ex_a;
-            super::check_finite(&mut self.status[i], s.tick, [self.d[i], self.g[i]]);
+            super::check_finite(&mut self.status[i], s.now.tick, [self.d[i], self.g[i]]);
         }
         // C: h ← h − α_h (hᵀx_a) x_a on the rows of x_a.
         for (j, x_j) in s.x_a.iter() {
@@ -219,10 +208,9 @@ impl GqBlock {
             }
         }
         self.prediction.copy_from_slice(&prediction[..w]);
-        for i in 0..self.demons.len() {
-            let numbers = [self.prediction[i], self.delta[i], self.r[i]];
-            super::check_finite(&mut self.status[i], s.tick, numbers);
-        }
+        s.now.check_all_finite(&mut self.status, |i| {
+            [self.prediction[i], self.delta[i], self.r[i]]
+        });
     }
 }
 
@@ -386,12 +374,9 @@ impl GqGroup {
             c,
             q,
             ex_a,
-            gamma_tp1,
             lambda: self.key.lambda,
             norm_x_a: x_a.l1_norm(),
-            signals_tp1: *signals_tp1,
-            tick: schedule.tick,
-            kernel: schedule.kernel,
+            now: schedule.context(signals_tp1, gamma_tp1),
         };
         schedule.for_each(&mut self.columns.blocks, |b| b.tick(&shared));
         if advance != Advance::Normal {

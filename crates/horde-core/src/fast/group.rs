@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::Kernel;
 use super::td::MAX_TICKS_BETWEEN_FOLDS;
-use crate::{DemonStatus, Fault, SparseVec};
+use crate::{Cumulant, DemonStatus, Fault, Signals, SparseVec};
 
 /// One group's eligibility trace, `e = c ê`, with the features on which `ê` is not zero.
 #[derive(Clone, Debug)]
@@ -103,12 +103,65 @@ pub(super) struct Schedule {
 }
 
 impl Schedule {
+    /// What a group's blocks read of this tick, for a group whose termination gives
+    /// `gamma_tp1`.
+    pub fn context<'a>(&self, signals_tp1: &Signals<'a>, gamma_tp1: f64) -> TickContext<'a> {
+        TickContext {
+            signals_tp1: *signals_tp1,
+            gamma_tp1,
+            tick: self.tick,
+            kernel: self.kernel,
+        }
+    }
+
     /// Runs `update` on every block, in parallel or one by one.
     pub fn for_each<B: Send>(&self, blocks: &mut [B], update: impl Fn(&mut B) + Send + Sync) {
         if self.parallel {
             blocks.par_iter_mut().for_each(update);
         } else {
             blocks.iter_mut().for_each(update);
+        }
+    }
+}
+
+/// What every block of a group reads of the tick besides its algorithm's own numbers: the
+/// signals at `t+1`, the group's `γ_{t+1}`, the tick's number and the kernel it runs.
+#[derive(Clone, Copy)]
+pub(super) struct TickContext<'a> {
+    pub signals_tp1: Signals<'a>,
+    pub gamma_tp1: f64,
+    pub tick: u64,
+    pub kernel: Kernel,
+}
+
+impl TickContext<'_> {
+    /// The cumulant `Z_{t+1}` of a demon whose status is `status`: `None` when the demon no
+    /// longer learns, and when the cumulant is not a finite number (the demon is then marked
+    /// diverged: a NaN reading must not reach its weights).
+    #[inline(always)]
+    pub fn cumulant(&self, cumulant: &Cumulant, status: &mut DemonStatus) -> Option<f64> {
+        if *status != DemonStatus::Learning {
+            return None;
+        }
+        super::cumulant_or_fault(
+            cumulant,
+            &self.signals_tp1,
+            self.gamma_tp1,
+            status,
+            self.tick,
+        )
+    }
+
+    /// Marks diverged every learning demon `i` of `status` one of whose `numbers(i)` (its
+    /// prediction, δ, …, after the tick) is not finite.
+    #[inline(always)]
+    pub fn check_all_finite<const N: usize>(
+        &self,
+        status: &mut [DemonStatus],
+        numbers: impl Fn(usize) -> [f64; N],
+    ) {
+        for (i, status) in status.iter_mut().enumerate() {
+            super::check_finite(status, self.tick, numbers(i));
         }
     }
 }

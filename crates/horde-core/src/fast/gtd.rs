@@ -2,7 +2,7 @@
 //! doc of [`super`] for the derivation). RUPEE_scalar keeps `ĥ` lazily as RUPEE_vec does, and
 //! its average of the scalar `ĥᵀ(δe) = δ c (ĥᵀê)` from the running product `êᵀĥ`: no `d̃`.
 
-use super::group::{self, Columns, LazyTrace, Schedule, fold_part};
+use super::group::{self, Columns, LazyTrace, Schedule, TickContext, fold_part};
 use super::td::C_MIN;
 use crate::{Cumulant, DemonStatus, Signals, SparseVec, Step, StepSize, TargetPolicy, Termination};
 
@@ -55,7 +55,6 @@ struct Shared<'a> {
     q: f64,
     /// `êᵀx_t`.
     ex_t: f64,
-    gamma_tp1: f64,
     lambda: f64,
     norm_x_t: f64,
     advance: Advance,
@@ -73,9 +72,8 @@ struct Shared<'a> {
     sigma_new: f64,
     restart_average: bool,
     touched: &'a [u32],
-    signals_tp1: Signals<'a>,
-    tick: u64,
-    kernel: super::Kernel,
+    /// The signals at `t+1`, `γ_{t+1}`, the tick and the kernel.
+    now: TickContext<'a>,
 }
 
 /// Up to [`GTD_BLOCK`] demons of a group. Row `j` of `rows` holds, for feature `j`, the block's
@@ -176,27 +174,18 @@ impl GtdBlock {
         let mut kappa_h = [0.0f64; GTD_BLOCK];
         let mut kappa_h_hat = [0.0f64; GTD_BLOCK];
         for i in 0..self.demons.len() {
-            if self.status[i] != DemonStatus::Learning {
-                continue;
-            }
             let demon = &self.demons[i];
-            let Some(z_tp1) = super::cumulant_or_fault(
-                &demon.cumulant,
-                &s.signals_tp1,
-                s.gamma_tp1,
-                &mut self.status[i],
-                s.tick,
-            ) else {
+            let Some(z_tp1) = s.now.cumulant(&demon.cumulant, &mut self.status[i]) else {
                 continue;
             };
             let at = |step: StepSize| step.for_norm(s.norm_x_t);
             let (alpha, alpha_h) = (at(demon.alpha), at(demon.alpha_h));
-            let delta = z_tp1 + s.gamma_tp1 * v_tp1[i] - self.v[i];
+            let delta = z_tp1 + s.now.gamma_tp1 * v_tp1[i] - self.v[i];
             self.delta[i] = delta;
             let e_dot_h = s.c * self.r[i];
             // w ← w + α(δe − γ'(1−λ)(eᵀh)x'): the δe part lazily, the x' part on its rows.
             self.d[i] += alpha * delta * s.c;
-            kappa_w[i] = alpha * s.gamma_tp1 * (1.0 - s.lambda) * e_dot_h;
+            kappa_w[i] = alpha * s.now.gamma_tp1 * (1.0 - s.lambda) * e_dot_h;
             // h ← h + α_h(δe − (hᵀx)x).
             let a_h = alpha_h * delta * s.c;
             self.g[i] += a_h;
@@ -236,7 +225,7 @@ impl GtdBlock {
                 self.kt[i],
                 self.scalar_average[i],
             ];
-            super::check_finite(&mut self.status[i], s.tick, coefficients);
+            super::check_finite(&mut self.status[i], s.now.tick, coefficients);
         }
         // Pass 3: the sparse part of the h (and ĥ) updates, on the rows of x_t.
         for (j, x_j) in s.x_t.iter() {
@@ -325,10 +314,8 @@ impl GtdBlock {
         self.hx.copy_from_slice(&hx[..w]);
         self.h_hat_x.copy_from_slice(&h_hat_x[..w]);
         self.dx.copy_from_slice(&dx[..w]);
-        for i in 0..self.demons.len() {
-            let numbers = [self.v[i], self.delta[i], self.r[i]];
-            super::check_finite(&mut self.status[i], s.tick, numbers);
-        }
+        s.now
+            .check_all_finite(&mut self.status, |i| [self.v[i], self.delta[i], self.r[i]]);
     }
 }
 
@@ -542,7 +529,6 @@ impl GtdGroup {
             c,
             q: self.q,
             ex_t,
-            gamma_tp1,
             lambda: self.key.lambda,
             norm_x_t: step.x_t.l1_norm(),
             advance,
@@ -555,9 +541,7 @@ impl GtdGroup {
             sigma_new,
             restart_average,
             touched: &self.touched,
-            signals_tp1: *signals_tp1,
-            tick: schedule.tick,
-            kernel: schedule.kernel,
+            now: schedule.context(signals_tp1, gamma_tp1),
         };
         schedule.for_each(&mut self.columns.blocks, |b| b.tick(&shared));
         self.sigma = sigma_new;

@@ -152,7 +152,7 @@ impl Kernel {
 /// Runs `$kernel` (a method of `$block` taking `$shared`) compiled for the resolved kernel.
 macro_rules! dispatch {
     ($block:expr, $shared:expr) => {
-        match $shared.kernel {
+        match $shared.now.kernel {
             #[cfg(target_arch = "x86_64")]
             $crate::fast::Kernel::Avx512 => {
                 // SAFETY: `Kernel::resolve` picks AVX-512 only when the CPU supports it.

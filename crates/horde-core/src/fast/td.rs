@@ -1,6 +1,6 @@
 //! The TD(λ) groups of the fast Horde (see the module doc of [`super`] for the derivation).
 
-use super::group::{self, Columns, LazyTrace, Schedule};
+use super::group::{self, Columns, LazyTrace, Schedule, TickContext};
 use crate::{Cumulant, DemonStatus, Signals, SparseVec, Step, StepSize, Termination};
 
 /// Demons per block: a block's `U` is `n × BLOCK` numbers, row `j` holding the weights of
@@ -35,15 +35,13 @@ struct Shared<'a> {
     x_tp1: &'a SparseVec,
     e_hat: &'a [f64],
     c: f64,
-    gamma_tp1: f64,
     norm_x_t: f64,
     fold: Option<&'a [u32]>,
     /// Per active feature of `x_tp1`: the change `Δ_j` of `ê_j`, and its new value.
     delta_e_hat: &'a [f64],
     e_hat_new: &'a [f64],
-    signals_tp1: Signals<'a>,
-    tick: u64,
-    kernel: super::Kernel,
+    /// The signals at `t+1`, `γ_{t+1}`, the tick and the kernel.
+    now: TickContext<'a>,
 }
 
 impl Block {
@@ -86,19 +84,10 @@ impl Block {
         // δ_i and D_i ← D_i + α_i δ_i c (one demon's scalars across several arrays).
         #[allow(clippy::needless_range_loop)]
         for i in 0..len {
-            if self.status[i] != DemonStatus::Learning {
-                continue;
-            }
-            let Some(z_tp1) = super::cumulant_or_fault(
-                &self.cumulants[i],
-                &s.signals_tp1,
-                s.gamma_tp1,
-                &mut self.status[i],
-                s.tick,
-            ) else {
+            let Some(z_tp1) = s.now.cumulant(&self.cumulants[i], &mut self.status[i]) else {
                 continue;
             };
-            let delta = z_tp1 + s.gamma_tp1 * v_tp1[i] - self.v[i];
+            let delta = z_tp1 + s.now.gamma_tp1 * v_tp1[i] - self.v[i];
             let alpha = if self.normalised[i] && s.norm_x_t > 0.0 {
                 self.alpha[i] / s.norm_x_t
             } else {
@@ -107,7 +96,7 @@ impl Block {
             self.delta[i] = delta;
             self.d[i] += alpha * delta * s.c;
             // Checked before a fold can spread a non-finite D into U and zero it.
-            super::check_finite(&mut self.status[i], s.tick, [self.d[i]]);
+            super::check_finite(&mut self.status[i], s.now.tick, [self.d[i]]);
         }
         // Fold: make every weight in the trace's support explicit.
         if let Some(support) = s.fold {
@@ -132,10 +121,8 @@ impl Block {
             }
         }
         self.v = v;
-        for i in 0..len {
-            let numbers = [self.v[i], self.delta[i], self.d[i]];
-            super::check_finite(&mut self.status[i], s.tick, numbers);
-        }
+        s.now
+            .check_all_finite(&mut self.status, |i| [self.v[i], self.delta[i], self.d[i]]);
     }
 }
 
@@ -202,14 +189,11 @@ impl TdGroup {
             x_tp1: step.x_tp1,
             e_hat: &self.trace.e_hat,
             c: self.trace.c,
-            gamma_tp1,
             norm_x_t: step.x_t.l1_norm(),
             fold: fold.then_some(self.trace.support.as_slice()),
             delta_e_hat: &delta_e_hat,
             e_hat_new: &e_hat_new,
-            signals_tp1: *signals_tp1,
-            tick: schedule.tick,
-            kernel: schedule.kernel,
+            now: schedule.context(signals_tp1, gamma_tp1),
         };
         schedule.for_each(&mut self.columns.blocks, |b| b.tick(&shared));
         if !fold {

@@ -12,15 +12,15 @@
 //! - [`decode_sensor_reply`] / [`encode_sensor_reply`]: replies to Sensors and Query List.
 //! - [`StreamParser`]: the incremental parser of stream frames; [`encode_stream_frame`].
 
-/// An enumeration the Open Interface sends as one byte: `ALL` lists its values in code order and
-/// `TryFrom<u8>` reads one, an unknown code being [`OiError::OutOfRange`] for `field`.
+/// Enumerations the Open Interface sends as one byte: for each, `ALL` lists its values in code
+/// order and `TryFrom<u8>` reads one, an unknown code being [`OiError::OutOfRange`] for `field`.
 macro_rules! byte_code_enum {
-    (
+    ($(
         $(#[$meta:meta])*
         pub enum $name:ident (field: $field:literal, allowed: $allowed:literal) {
             $($variant:ident = $code:literal,)+
         }
-    ) => {
+    )+) => {$(
         $(#[$meta])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
         pub enum $name {
@@ -46,7 +46,7 @@ macro_rules! byte_code_enum {
                 }
             }
         }
-    };
+    )+};
 }
 
 mod command;

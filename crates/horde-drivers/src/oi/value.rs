@@ -210,9 +210,7 @@ byte_code_enum! {
         Waiting = 4,
         ChargingFault = 5,
     }
-}
 
-byte_code_enum! {
     /// Packet 35, the Open Interface mode.
     pub enum OiMode (field: "oi mode", allowed: "0..=3") {
         Off = 0,
