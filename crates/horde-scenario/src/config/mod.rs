@@ -13,7 +13,8 @@
 //! One file per table: `robot` (with `replay` and the serial driver), `world`, `length`,
 //! `behaviour`, `features`, `learner` (`[defaults]` and the learner keys of demons and
 //! generators), `demons` (cumulant, termination, target policy), `generators`, `record`,
-//! `events`, `render`, `checks`, `training` and `control_test`; `build` builds the Horde.
+//! `events`, `render`, `checks`, `measures`, `training` and `control_test`; `build` builds the
+//! Horde.
 
 mod behaviour;
 mod build;
@@ -26,6 +27,7 @@ mod generators;
 mod kinds;
 mod learner;
 mod length;
+mod measures;
 mod names;
 mod record;
 mod render;
@@ -44,7 +46,7 @@ use toml::Spanned;
 use toml::de::DeTable;
 
 // The scenario room's other modules, by the names the table files use (`super::excursions`).
-use super::{adaptive, camera, excursions, log, measures, monitors, pictures, runner};
+use super::{adaptive, camera, excursions, log, monitors, pictures, runner};
 
 use super::behaviour::BehaviourSpec;
 use super::error::{Problem, ScenarioError, SourceText};
@@ -64,6 +66,7 @@ use self::generators::RawGenerator;
 use self::kinds::{Kind, Kinds};
 use self::learner::RawLearner;
 use self::length::RawLength;
+use self::measures::{MeasureContext, RawMeasure};
 use self::record::RawRecord;
 use self::render::RawRender;
 use self::robot::RawRobot;
@@ -377,17 +380,15 @@ impl Validator<'_> {
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
         let checks = self.checks(&raw.checks, &events, &record, demons, &actions, &behaviour)?;
         self.resolve_ude_adaptive(&raw, &mut behaviour, demons)?;
-        let measures = measures::resolve(
-            &measures::Context {
-                src: self.src,
+        let measures = self.measures(
+            &MeasureContext {
                 demons,
                 legend: &legend,
                 actions: &actions,
                 simulated: matches!(robot, RobotSpec::Simulated { .. }),
             },
             &raw.measures,
-            raw.checks.measure_at_least.as_ref(),
-            raw.checks.measure_at_most.as_ref(),
+            &raw.checks,
         )?;
         let render = match &raw.render {
             None => None,
@@ -617,7 +618,7 @@ struct RawScenario {
     pub world: Option<Spanned<RawWorld>>,
     /// `[[measures]]`: numbers about a demon computed after the run.
     #[serde(default)]
-    pub measures: Vec<Spanned<super::measures::RawMeasure>>,
+    pub measures: Vec<Spanned<RawMeasure>>,
 }
 
 #[cfg(test)]
