@@ -8,17 +8,16 @@
 
 use std::path::Path;
 
-use embedded_graphics::Drawable;
-use embedded_graphics::mono_font::MonoTextStyle;
-use embedded_graphics::mono_font::ascii::{FONT_6X10, FONT_8X13, FONT_9X18_BOLD};
-use embedded_graphics::pixelcolor::Rgb888;
-use embedded_graphics::prelude::Point;
-use embedded_graphics::text::{Alignment, Baseline, Text, TextStyleBuilder};
+use embedded_graphics::text::{Alignment, Baseline};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::StudyError;
 use super::report::{Curve, HeatMap};
-use horde_scenario::plot::Canvas;
+use horde_scenario::plot::{
+    DrawResult, Font, Label, Picture, chart_on, draw_axes, draw_legend_line, label, name_axes,
+    tick_text,
+};
 use horde_scenario::report::nice_ticks;
 
 const PALETTE: [RGBColor; 5] = [
@@ -29,87 +28,12 @@ const PALETTE: [RGBColor; 5] = [
     RGBColor(148, 103, 189),
 ];
 
-/// Text placed on the buffer after plotters is done with it.
-struct Label {
-    at: (i32, i32),
-    text: String,
-    align: Alignment,
-    baseline: Baseline,
-    font: Font,
-}
-
-#[derive(Clone, Copy)]
-enum Font {
-    Small,
-    Normal,
-    Bold,
-}
-
-fn label(at: (i32, i32), text: impl Into<String>, align: Alignment, baseline: Baseline) -> Label {
-    Label {
-        at,
-        text: text.into(),
-        align,
-        baseline,
-        font: Font::Normal,
+/// Writes `picture` to `path`, its labels spelled in the built-in fonts' letters.
+fn save(mut picture: Picture, path: &Path) -> Result<(), StudyError> {
+    for l in &mut picture.labels {
+        l.text = ascii(&l.text);
     }
-}
-
-/// An RGB buffer with its labels, written out as a PNG.
-struct Picture {
-    buf: Vec<u8>,
-    width: u32,
-    height: u32,
-    labels: Vec<Label>,
-}
-
-impl Picture {
-    fn new(width: u32, height: u32) -> Self {
-        Self {
-            buf: vec![255u8; (width * height * 3) as usize],
-            width,
-            height,
-            labels: Vec::new(),
-        }
-    }
-
-    fn save(mut self, path: &Path) -> Result<(), StudyError> {
-        let labels = std::mem::take(&mut self.labels);
-        let labels: Vec<Label> = labels
-            .into_iter()
-            .map(|l| Label {
-                text: ascii(&l.text),
-                ..l
-            })
-            .collect();
-        let mut canvas = Canvas {
-            buf: &mut self.buf,
-            width: self.width,
-            height: self.height,
-        };
-        for l in &labels {
-            let font = match l.font {
-                Font::Small => &FONT_6X10,
-                Font::Normal => &FONT_8X13,
-                Font::Bold => &FONT_9X18_BOLD,
-            };
-            let style = MonoTextStyle::new(font, Rgb888::new(0, 0, 0));
-            let layout = TextStyleBuilder::new()
-                .alignment(l.align)
-                .baseline(l.baseline)
-                .build();
-            let _ = Text::with_text_style(&l.text, Point::new(l.at.0, l.at.1), style, layout)
-                .draw(&mut canvas);
-        }
-        image::save_buffer(
-            path,
-            &self.buf,
-            self.width,
-            self.height,
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| draw_error(path, e))
-    }
+    picture.save(path).map_err(|e| draw_error(path, e))
 }
 
 /// The text with the Greek letters and signs the built-in fonts lack spelled out.
@@ -140,18 +64,6 @@ fn draw_error(path: &Path, e: impl std::fmt::Display) -> StudyError {
     }
 }
 
-/// A tick label: short, without trailing zeros.
-fn tick_text(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if v.abs() >= 1e5 || v.abs() < 1e-3 {
-        return format!("{v:.0e}");
-    }
-    let s = format!("{v:.3}");
-    s.trim_end_matches('0').trim_end_matches('.').to_owned()
-}
-
 /// Three significant digits at most, for the heat maps' narrow columns.
 fn short(v: f64) -> String {
     if v >= 10.0 {
@@ -178,6 +90,91 @@ struct LinePanel<'a> {
 
 const PANEL_WIDTH: u32 = 960;
 
+impl LinePanel<'_> {
+    fn fx(&self, x: f64) -> f64 {
+        if self.log_x { x.log10() } else { x }
+    }
+
+    fn fy(&self, y: f64) -> f64 {
+        if self.log_y { y.log10() } else { y }
+    }
+
+    /// Whether a value can be shown on the y axis.
+    fn shown(&self, y: f64) -> bool {
+        y.is_finite() && !(self.log_y && y <= 0.0)
+    }
+
+    /// The x and y ranges of the panel's chart.
+    fn axes(&self) -> ((f64, f64), (f64, f64)) {
+        let xs = self
+            .curves
+            .iter()
+            .flat_map(|c| c.points.iter().map(|p| p.0))
+            .filter(|&x| !(self.log_x && x <= 0.0))
+            .map(|x| self.fx(x));
+        let (x_min, x_max) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x), hi.max(x))
+        });
+        let ys = self
+            .curves
+            .iter()
+            .flat_map(|c| c.points.iter().filter_map(|p| p.1))
+            .filter(|&y| self.shown(y))
+            .map(|y| self.fy(y));
+        let (mut y_min, mut y_max) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+            (lo.min(y), hi.max(y))
+        });
+        let (x_min, x_max) = if x_min < x_max {
+            (x_min, x_max)
+        } else {
+            (0.0, 1.0)
+        };
+        if y_min >= y_max {
+            (y_min, y_max) = (0.0, 1.0);
+        }
+        if self.log_y {
+            // Whole decades, at most ten of them up from the lowest value: above that, a curve
+            // has diverged and runs along the top edge.
+            y_min = y_min.floor();
+            y_max = y_max.ceil().min(y_min + 10.0);
+        } else {
+            y_min = y_min.min(0.0);
+            y_max *= 1.05;
+        }
+        ((x_min, x_max), (y_min, y_max))
+    }
+
+    /// A curve's points as drawn: a diverged point at the top edge, those that cannot be shown
+    /// left out.
+    fn drawn(&self, c: &Curve, (y_min, y_max): (f64, f64)) -> Vec<(f64, f64)> {
+        c.points
+            .iter()
+            .filter(|p| !(self.log_x && p.0 <= 0.0))
+            .filter_map(|&(x, y)| match y {
+                // A diverged point is drawn at the top edge.
+                None => Some((self.fx(x), y_max)),
+                Some(y) if y.is_infinite() => Some((self.fx(x), y_max)),
+                Some(y) if self.shown(y) => Some((self.fx(x), self.fy(y).clamp(y_min, y_max))),
+                Some(_) => None,
+            })
+            .collect()
+    }
+}
+
+/// An axis's ticks with their labels: powers of ten on a log axis (the values are `log10`).
+fn axis_ticks(lo: f64, hi: f64, log: bool, n: usize) -> Vec<(f64, String)> {
+    if log {
+        (lo.ceil() as i32..=hi.floor() as i32)
+            .map(|e| (f64::from(e), format!("1e{e}")))
+            .collect()
+    } else {
+        nice_ticks(lo, hi, n)
+            .into_iter()
+            .map(|v| (v, tick_text(v, 0)))
+            .collect()
+    }
+}
+
 fn draw_line_panels(
     panels: &[LinePanel<'_>],
     panel_height: u32,
@@ -185,171 +182,56 @@ fn draw_line_panels(
 ) -> Result<(), StudyError> {
     let height = panel_height * panels.len() as u32;
     let mut picture = Picture::new(PANEL_WIDTH, height);
-    let mut labels = Vec::new();
     {
-        let root =
-            BitMapBackend::with_buffer(&mut picture.buf, (PANEL_WIDTH, height)).into_drawing_area();
+        let (root, labels) = picture.area();
         root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
         let areas = root.split_evenly((panels.len(), 1));
         for (k, (panel, area)) in panels.iter().zip(&areas).enumerate() {
-            let fx = |x: f64| if panel.log_x { x.log10() } else { x };
-            let fy = |y: f64| if panel.log_y { y.log10() } else { y };
-            let shown = |v: f64| v.is_finite() && !(panel.log_y && v <= 0.0);
-            let xs = panel
-                .curves
-                .iter()
-                .flat_map(|c| c.points.iter().map(|p| p.0))
-                .filter(|&x| !(panel.log_x && x <= 0.0))
-                .map(fx);
-            let (x_min, x_max) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                (lo.min(x), hi.max(x))
-            });
-            let ys = panel
-                .curves
-                .iter()
-                .flat_map(|c| c.points.iter().filter_map(|p| p.1))
-                .filter(|&y| shown(y))
-                .map(fy);
-            let (mut y_min, mut y_max) = ys
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
-                    (lo.min(y), hi.max(y))
-                });
-            let (x_min, x_max) = if x_min < x_max {
-                (x_min, x_max)
-            } else {
-                (0.0, 1.0)
-            };
-            if y_min >= y_max {
-                (y_min, y_max) = (0.0, 1.0);
-            }
-            if panel.log_y {
-                // Whole decades, at most ten of them up from the lowest value: above that, a
-                // curve has diverged and runs along the top edge.
-                y_min = y_min.floor();
-                y_max = y_max.ceil().min(y_min + 10.0);
-            } else {
-                y_min = y_min.min(0.0);
-                y_max *= 1.05;
-            }
             let y0 = (k as u32 * panel_height) as i32;
-            let mut chart = ChartBuilder::on(area)
-                .margin_top(44)
-                .margin_bottom(56)
-                .margin_left(90)
-                .margin_right(24)
-                .build_cartesian_2d(x_min..x_max, y_min..y_max)
-                .map_err(|e| draw_error(path, e))?;
-            let grid = RGBColor(225, 225, 225);
-            let ticks = |lo: f64, hi: f64, log: bool, n: usize| -> Vec<f64> {
-                if log {
-                    (lo.ceil() as i32..=hi.floor() as i32)
-                        .map(f64::from)
-                        .collect()
-                } else {
-                    nice_ticks(lo, hi, n)
-                }
-            };
-            let tick_label = |v: f64, log: bool| {
-                if log {
-                    format!("1e{}", v as i32)
-                } else {
-                    tick_text(v)
-                }
-            };
-            for x in ticks(x_min, x_max, panel.log_x, 8) {
-                chart
-                    .draw_series(LineSeries::new([(x, y_min), (x, y_max)], grid))
-                    .map_err(|e| draw_error(path, e))?;
-                let (px, py) = chart.backend_coord(&(x, y_min));
-                labels.push(label(
-                    (px, py + 6),
-                    tick_label(x, panel.log_x),
-                    Alignment::Center,
-                    Baseline::Top,
-                ));
-            }
-            for y in ticks(y_min, y_max, panel.log_y, 6) {
-                chart
-                    .draw_series(LineSeries::new([(x_min, y), (x_max, y)], grid))
-                    .map_err(|e| draw_error(path, e))?;
-                let (px, py) = chart.backend_coord(&(x_min, y));
-                labels.push(label(
-                    (px - 8, py),
-                    tick_label(y, panel.log_y),
-                    Alignment::Right,
-                    Baseline::Middle,
-                ));
-            }
-            let frame = [
-                (x_min, y_min),
-                (x_max, y_min),
-                (x_max, y_max),
-                (x_min, y_max),
-                (x_min, y_min),
-            ];
-            chart
-                .draw_series(LineSeries::new(frame, BLACK))
-                .map_err(|e| draw_error(path, e))?;
-            for (i, (c, color)) in panel.curves.iter().zip(PALETTE.iter().cycle()).enumerate() {
-                let width = if panel.wide.contains(&i) { 6 } else { 2 };
-                let points = c
-                    .points
-                    .iter()
-                    .filter(|p| !(panel.log_x && p.0 <= 0.0))
-                    .filter_map(|&(x, y)| match y {
-                        // A diverged point is drawn at the top edge.
-                        None => Some((fx(x), y_max)),
-                        Some(y) if y.is_infinite() => Some((fx(x), y_max)),
-                        Some(y) if shown(y) => Some((fx(x), fy(y).clamp(y_min, y_max))),
-                        Some(_) => None,
-                    });
-                chart
-                    .draw_series(LineSeries::new(points, color.stroke_width(width)))
-                    .map_err(|e| draw_error(path, e))?;
-            }
-            let (right, top) = chart.backend_coord(&(x_max, y_max));
-            let (left, bottom) = chart.backend_coord(&(x_min, y_min));
-            for (i, (c, color)) in panel.curves.iter().zip(PALETTE.iter().cycle()).enumerate() {
-                let y = top + 14 + 16 * i as i32;
-                let x = right - 420;
-                root.draw(&PathElement::new(
-                    vec![(x, y), (x + 24, y)],
-                    color.stroke_width(3),
-                ))
-                .map_err(|e| draw_error(path, e))?;
-                labels.push(label(
-                    (x + 30, y),
-                    c.label.clone(),
-                    Alignment::Left,
-                    Baseline::Middle,
-                ));
-            }
-            labels.push(Label {
-                font: Font::Bold,
-                ..label(
-                    ((PANEL_WIDTH / 2) as i32, y0 + 6),
-                    panel.title.clone(),
-                    Alignment::Center,
-                    Baseline::Top,
-                )
-            });
-            labels.push(label(
-                ((left + right) / 2, bottom + 28),
-                panel.x_label,
-                Alignment::Center,
-                Baseline::Top,
-            ));
-            labels.push(label(
-                (left - 8, top - 4),
-                panel.y_label,
-                Alignment::Left,
-                Baseline::Bottom,
-            ));
+            draw_line_panel(&root, area, panel, y0, labels).map_err(|e| draw_error(path, e))?;
         }
         root.present().map_err(|e| draw_error(path, e))?;
     }
-    picture.labels = labels;
-    picture.save(path)
+    save(picture, path)
+}
+
+/// One panel of learning curves in `area`, `y0` px from the top of the picture `root`.
+fn draw_line_panel<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, Shift>,
+    panel: &LinePanel<'_>,
+    y0: i32,
+    labels: &mut Vec<Label>,
+) -> DrawResult<(), DB> {
+    let ((x_min, x_max), (y_min, y_max)) = panel.axes();
+    let mut chart = chart_on(area, x_min..x_max, y_min..y_max)?;
+    draw_axes(
+        &mut chart,
+        axis_ticks(x_min, x_max, panel.log_x, 8),
+        axis_ticks(y_min, y_max, panel.log_y, 6),
+        labels,
+    )?;
+    for (i, (c, color)) in panel.curves.iter().zip(PALETTE.iter().cycle()).enumerate() {
+        let width = if panel.wide.contains(&i) { 6 } else { 2 };
+        let points = panel.drawn(c, (y_min, y_max));
+        chart.draw_series(LineSeries::new(points, color.stroke_width(width)))?;
+    }
+    let (right, top) = chart.backend_coord(&(x_max, y_max));
+    for (i, (c, color)) in panel.curves.iter().zip(PALETTE.iter().cycle()).enumerate() {
+        let at = (right - 420, top + 14 + 16 * i as i32);
+        draw_legend_line(root, at, color.stroke_width(3), c.label.clone(), labels)?;
+    }
+    labels.push(Label {
+        font: Font::Bold,
+        ..label(
+            ((PANEL_WIDTH / 2) as i32, y0 + 6),
+            panel.title.clone(),
+            Alignment::Center,
+            Baseline::Top,
+        )
+    });
+    name_axes(&chart, (panel.x_label, panel.y_label), 4, labels);
+    Ok(())
 }
 
 /// Fig. 7.4: one panel per chain instance, RMSPBE against episodes.
@@ -437,10 +319,8 @@ pub fn fig_7_7(maps: &[HeatMap], path: &Path) -> Result<(), StudyError> {
     } else {
         hi - 1.0
     };
-    let mut labels = Vec::new();
     {
-        let root =
-            BitMapBackend::with_buffer(&mut picture.buf, (width, height)).into_drawing_area();
+        let (root, labels) = picture.area();
         root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
         for (m, map) in maps.iter().enumerate() {
             let x0 = left + m as i32 * (map_w + gap);
@@ -546,7 +426,7 @@ pub fn fig_7_7(maps: &[HeatMap], path: &Path) -> Result<(), StudyError> {
             Baseline::Bottom,
         ));
     }
-    labels.push(Label {
+    picture.labels.push(Label {
         font: Font::Bold,
         ..label(
             (width as i32 / 2, 8),
@@ -555,6 +435,5 @@ pub fn fig_7_7(maps: &[HeatMap], path: &Path) -> Result<(), StudyError> {
             Baseline::Top,
         )
     });
-    picture.labels = labels;
-    picture.save(path)
+    save(picture, path)
 }
