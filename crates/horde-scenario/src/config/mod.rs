@@ -13,7 +13,8 @@
 //! One file per table: `robot` (with `replay` and the serial driver), `world`, `length`,
 //! `behaviour`, `features`, `learner` (`[defaults]` and the learner keys of demons and
 //! generators), `demons` (cumulant, termination, target policy), `generators`, `record`,
-//! `events`, `render`, `checks`, `training` and `control_test`; `build` builds the Horde.
+//! `events`, `render`, `checks`, `measures`, `training` and `control_test`; `build` builds the
+//! Horde.
 
 mod behaviour;
 mod build;
@@ -28,6 +29,7 @@ pub(crate) use behaviour::BehaviourContext;
 pub(crate) use kinds::{Kind, Kinds};
 mod learner;
 mod length;
+mod measures;
 mod names;
 mod record;
 mod render;
@@ -45,8 +47,8 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::DeTable;
 
-// The scenario room's other modules, by the names the table files use (`super::excursions`).
-use super::{camera, log, measures, monitors, pictures, runner};
+// The scenario room's other modules, by the names the table files use (`super::camera`).
+use super::{camera, log, monitors, pictures, runner};
 
 use super::error::{Problem, ScenarioError, SourceText};
 use super::policies::{BehaviourSpec, FromLog};
@@ -65,6 +67,7 @@ use self::features::RawFeatures;
 use self::generators::RawGenerator;
 use self::learner::RawLearner;
 use self::length::RawLength;
+use self::measures::{MeasureContext, RawMeasure};
 use self::record::RawRecord;
 use self::render::RawRender;
 use self::robot::RawRobot;
@@ -391,17 +394,15 @@ impl Validator<'_> {
         let record = self.record(&raw.record, demons)?;
         let events = self.events(&raw.events, control_period, ticks, replay.is_some())?;
         let checks = self.checks(&raw.checks, &events, &record, demons, &actions, &behaviour)?;
-        let measures = measures::resolve(
-            &measures::Context {
-                src: self.src,
+        let measures = self.measures(
+            &MeasureContext {
                 demons,
                 legend: &legend,
                 actions: &actions,
                 simulated: matches!(robot, RobotSpec::Simulated { .. }),
             },
             &raw.measures,
-            raw.checks.measure_at_least.as_ref(),
-            raw.checks.measure_at_most.as_ref(),
+            &raw.checks,
         )?;
         let render = match &raw.render {
             None => None,
@@ -636,7 +637,7 @@ struct RawScenario {
     pub world: Option<Spanned<RawWorld>>,
     /// `[[measures]]`: numbers about a demon computed after the run.
     #[serde(default)]
-    pub measures: Vec<Spanned<super::measures::RawMeasure>>,
+    pub measures: Vec<Spanned<RawMeasure>>,
 }
 
 #[cfg(test)]
