@@ -47,7 +47,7 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::DeTable;
 
-// The scenario room's other modules, by the names the table files use (`super::camera`).
+// The scenario room's other modules, by the names the table files use (`super::monitors`).
 use super::{camera, log, monitors, pictures, runner};
 
 use super::error::{Problem, ScenarioError, SourceText};
